@@ -9,9 +9,9 @@
 //! 3. kinematic-snake (the same COM model in Python/SciPy): speeds and wall times.
 //!
 //! Usage: cargo run --release --example bench_serpentine -- [pyelastica.json [kinematic_snake.json]]
-use snakec::design::{FrictionLaw, Inertia};
-use snakec::model::navigation::{Action, BatchEnv, NavConfig, NavEnv};
-use snakec::model::serpentine::{simulate, CurvatureSeries, CurvatureWave, Params, Serpentine};
+use snakec_core::design::{FrictionLaw, Inertia};
+use snakec_core::model::navigation::{Action, BatchEnv, NavConfig, NavEnv};
+use snakec_core::model::serpentine::{simulate, CurvatureSeries, CurvatureWave, Params, Serpentine};
 use std::time::Instant;
 
 fn main() {

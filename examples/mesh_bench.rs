@@ -6,18 +6,19 @@
 //!
 //! Usage: cargo run --release --example mesh_bench [-- OUT_DIR]
 
-use snakec::design::Body;
-use snakec::emit::meshes;
-use snakec::geometry::scales::SkinGeometry;
-use snakec::geometry::stl;
+use snakec_core::design::Body;
+use snakec_emit::meshes;
+use snakec_geometry::scales::SkinGeometry;
+use snakec_geometry::stl;
 use std::process::Command;
 use std::time::Instant;
+use snakec_geometry::prelude::*;
 
-fn instance(design: &str) -> snakec::model::Instance {
+fn instance(design: &str) -> snakec_core::model::Instance {
     let path = format!("designs/{design}.toml");
-    let mut sources = snakec::diag::Sources::default();
+    let mut sources = snakec_core::diag::Sources::default();
     let file = sources.add(path.clone(), std::fs::read_to_string(&path).expect("read design"));
-    snakec::check(&sources, file, &[]).0.expect("design checks")
+    snakec_core::check(&sources, file, &[]).0.expect("design checks")
 }
 
 /// Median wall time of `f` over `n` runs, seconds, and its last result.
@@ -110,9 +111,9 @@ fn main() {
         let path = format!("designs/{d}.toml");
         let text = std::fs::read_to_string(&path).expect("read design");
         let (t, n) = time(5, || {
-            let mut sources = snakec::diag::Sources::default();
+            let mut sources = snakec_core::diag::Sources::default();
             let file = sources.add(path.clone(), text.clone());
-            snakec::compile(&sources, file, &[]).0.map(|a| a.len()).unwrap_or(0)
+            snakec_emit::compile(&sources, file, &[]).0.map(|a| a.len()).unwrap_or(0)
         });
         println!("  {d:8} whole compile (all artifacts): {:7.1} ms, {n} artifacts", t * 1e3);
     }

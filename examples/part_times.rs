@@ -1,16 +1,17 @@
 //! Times each part builder of a design (a profiling aid for the mesh stage).
-use snakec::design::Body;
-use snakec::geometry::bellows::ModuleGeometry;
-use snakec::geometry::molds::ChamberGeometry;
-use snakec::geometry::scales::SkinGeometry;
+use snakec_core::design::Body;
+use snakec_geometry::bellows::ModuleGeometry;
+use snakec_geometry::molds::ChamberGeometry;
+use snakec_geometry::scales::SkinGeometry;
 use std::time::Instant;
+use snakec_geometry::prelude::*;
 
 fn main() {
     let d = std::env::args().nth(1).unwrap_or_else(|| "snake6".into());
     let path = format!("designs/{d}.toml");
-    let mut sources = snakec::diag::Sources::default();
+    let mut sources = snakec_core::diag::Sources::default();
     let file = sources.add(path.clone(), std::fs::read_to_string(&path).expect("read"));
-    let inst = snakec::check(&sources, file, &[]).0.expect("checks");
+    let inst = snakec_core::check(&sources, file, &[]).0.expect("checks");
     let t = |name: &str, f: &dyn Fn() -> usize| {
         let t0 = Instant::now();
         let n = f();
@@ -33,16 +34,16 @@ fn main() {
         }
         Body::Arm(_) => {}
     }
-    let (parts, _, _) = snakec::emit::meshes::parts(&inst);
+    let (parts, _, _) = snakec_emit::meshes::parts(&inst);
     let t0 = Instant::now();
     for p in &parts {
-        let _ = snakec::emit::mesh_preview::svg(&p.name, &p.mesh);
+        let _ = snakec_emit::mesh_preview::svg(&p.name, &p.mesh);
     }
     println!("previews                 {:8.1} ms", t0.elapsed().as_secs_f64() * 1e3);
     let t0 = Instant::now();
     for p in &parts {
-        let b = snakec::geometry::stl::to_stl(&p.mesh);
-        let _ = snakec::geometry::stl::summary(&p.name, &p.mesh, &b);
+        let b = snakec_geometry::stl::to_stl(&p.mesh);
+        let _ = snakec_geometry::stl::summary(&p.name, &p.mesh, &b);
     }
     println!("stl+summaries            {:8.1} ms", t0.elapsed().as_secs_f64() * 1e3);
 }

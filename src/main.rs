@@ -1,10 +1,12 @@
 //! The `snakec` binary: parse the arguments, run the command, map the outcome to an exit
 //! code (0 ok, 1 design errors, 2 usage or I/O).
 
+mod cli;
+
 use clap::Parser;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let args = snakec::cli::Args::parse();
-    ExitCode::from(snakec::cli::run(args) as u8)
+    let args = cli::Args::parse();
+    ExitCode::from(cli::run(args) as u8)
 }

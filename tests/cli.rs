@@ -113,7 +113,7 @@ fn manifest_hashes_every_artifact() {
     for a in arts {
         let bytes = fs::read(out.join(a["path"].as_str().unwrap())).unwrap();
         assert_eq!(a["bytes"].as_u64().unwrap() as usize, bytes.len());
-        assert_eq!(a["sha256"].as_str().unwrap(), snakec::emit::manifest::sha256_hex(&bytes));
+        assert_eq!(a["sha256"].as_str().unwrap(), snakec_emit::manifest::sha256_hex(&bytes));
     }
 }
 

@@ -13,10 +13,10 @@
 mod common;
 
 use common::{build, have_cmd, root, scratch};
-use snakec::design::checks::loop_rate::TICK_PER_CHANNEL;
-use snakec::design::checks::sensor::sensor_range;
-use snakec::diag::Sources;
-use snakec::model::waveform::Drive;
+use snakec_core::design::checks::loop_rate::TICK_PER_CHANNEL;
+use snakec_core::design::checks::sensor::sensor_range;
+use snakec_core::diag::Sources;
+use snakec_core::model::waveform::Drive;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
@@ -121,7 +121,7 @@ struct Firmware {
 
 /// Builds a design with snakec, compiles its firmware (warnings are errors in the
 /// sketch), links it against the core, and returns the ELF with the model instance.
-fn compile_design(design: &str) -> (PathBuf, snakec::model::Instance) {
+fn compile_design(design: &str) -> (PathBuf, snakec_core::model::Instance) {
     let path = root().join("designs").join(format!("{design}.toml"));
     let out = build(&path, &format!("fw-{design}"));
     let dir = out.join("firmware").join(design);
@@ -135,7 +135,7 @@ fn compile_design(design: &str) -> (PathBuf, snakec::model::Instance) {
 
     let mut sources = Sources::default();
     let id = sources.add(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
-    let (inst, diags) = snakec::check(&sources, id, &[]);
+    let (inst, diags) = snakec_core::check(&sources, id, &[]);
     (elf, inst.unwrap_or_else(|| panic!("{design}: {diags:?}")))
 }
 
@@ -523,8 +523,8 @@ fn mega_port_bit(pin: u8) -> (char, u8) {
 
 #[test]
 fn arm2_stepper_firmware_follows_its_step_tables() {
-    use snakec::design::Body;
-    use snakec::model::cable_steps::CableTimeline;
+    use snakec_core::design::Body;
+    use snakec_core::model::cable_steps::CableTimeline;
     if !toolchain() {
         return;
     }
@@ -670,14 +670,14 @@ fn step_table(waveform_h: &str) -> Vec<Vec<i64>> {
 #[test]
 fn arm2_step_tables_are_the_ik_trajectory_with_immersed_cable_lengths() {
     use nalgebra::{Matrix4, Vector3};
-    use snakec::design::Body;
-    use snakec::model::cable_steps::CableTimeline;
+    use snakec_core::design::Body;
+    use snakec_core::model::cable_steps::CableTimeline;
     use std::f64::consts::{PI, TAU};
     let path = root().join("designs/arm2.toml");
     let out = build(&path, "fw-arm2-tables");
     let mut sources = Sources::default();
     let id = sources.add(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
-    let (inst, diags) = snakec::check(&sources, id, &[]);
+    let (inst, diags) = snakec_core::check(&sources, id, &[]);
     let inst = inst.unwrap_or_else(|| panic!("{diags:?}"));
     let Body::Arm(arm) = &inst.design.body else { panic!("arm") };
     let samples = inst.design.firmware.as_ref().unwrap().samples;

@@ -9,16 +9,17 @@ use common::{build, root, snakec, validator_python};
 use parry3d::math::Vector;
 use parry3d::query::{Ray, RayCast};
 use parry3d::shape::TriMesh;
-use snakec::design::{Body, Side};
-use snakec::geometry::bellows::ModuleGeometry;
-use snakec::geometry::booleans::Solid;
-use snakec::geometry::molds::{ArmGeometry, ChamberGeometry};
-use snakec::geometry::stl::from_stl;
-use snakec::geometry::Mesh;
-use snakec::model::airpath::AirPathMap;
-use snakec::model::Instance;
+use snakec_core::design::{Body, Side};
+use snakec_geometry::bellows::ModuleGeometry;
+use snakec_geometry::booleans::Solid;
+use snakec_geometry::molds::{ArmGeometry, ChamberGeometry};
+use snakec_geometry::stl::from_stl;
+use snakec_geometry::Mesh;
+use snakec_core::model::airpath::AirPathMap;
+use snakec_core::model::Instance;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+use snakec_geometry::prelude::*;
 
 fn instance(design: &str) -> Instance {
     instance_with(design, &[])
@@ -27,10 +28,10 @@ fn instance(design: &str) -> Instance {
 /// A design with `--set` overrides applied, checked in process.
 fn instance_with(design: &str, sets: &[&str]) -> Instance {
     let path = root().join("designs").join(format!("{design}.toml"));
-    let mut sources = snakec::diag::Sources::default();
+    let mut sources = snakec_core::diag::Sources::default();
     let file = sources.add(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
     let overrides: Vec<_> = sets.iter().map(|s| sources.add("--set", *s)).collect();
-    let (inst, diags) = snakec::check(&sources, file, &overrides);
+    let (inst, diags) = snakec_core::check(&sources, file, &overrides);
     inst.unwrap_or_else(|| panic!("{design} {sets:?} does not check: {diags:?}"))
 }
 
@@ -92,7 +93,7 @@ fn every_stl_is_sound_by_the_rust_check() {
             // The golden summary beside it describes this very file.
             let txt = std::fs::read_to_string(f.with_extension("txt")).unwrap();
             let bytes = std::fs::read(&f).unwrap();
-            let sha = snakec::emit::manifest::sha256_hex(&bytes);
+            let sha = snakec_emit::manifest::sha256_hex(&bytes);
             assert!(txt.contains(&format!("triangles: {}\n", normals.len())), "{name}: summary triangle count");
             assert!(txt.contains(&sha), "{name}: summary hash");
             assert!(dir.join("plots").join(format!("{}.svg", name.trim_end_matches(".stl"))).is_file(), "{name}: no preview");
@@ -147,14 +148,14 @@ fn probe_windows(inst: &Instance) {
     let Body::Planar(p) = &inst.design.body else { panic!() };
     let Some(AirPathMap::Planar(map)) = &inst.airpaths else { panic!("no map") };
     let g = ModuleGeometry::from_design(p);
-    let (parts, _, _) = snakec::emit::meshes::parts(inst);
+    let (parts, _, _) = snakec_emit::meshes::parts(inst);
     let ls = g.length / g.segments as f64;
     assert_eq!(parts.iter().filter(|q| q.name.starts_with("module-")).count(), map.routing.len().min(p.modules));
     for (k, row) in map.routing.iter().enumerate().take(p.modules) {
-        let name = snakec::emit::airpaths_json::ordinal(k + 1);
+        let name = snakec_emit::airpaths_json::ordinal(k + 1);
         let part = parts.iter().find(|q| q.name == format!("module-{name}")).expect("module part");
         // Through the STL bytes, as a user's tool would read it.
-        let (mesh, _) = from_stl(&snakec::geometry::stl::to_stl(&part.mesh)).unwrap();
+        let (mesh, _) = from_stl(&snakec_geometry::stl::to_stl(&part.mesh)).unwrap();
         let tm = trimesh_of(&mesh);
         for (path, &z) in g.channel_z.iter().enumerate() {
             let along = Ray::new(Vector::new((-g.boss_length - 5.0) as f32, 0.0, z as f32), Vector::new(1.0, 0.0, 0.0));
@@ -201,7 +202,7 @@ fn every_scale_shape_and_arrangement_meshes_soundly() {
         for arr in ["RA", "CA", "OA"] {
             let sets = [format!("skin.shape=\"{shape}\""), format!("skin.arrangement=\"{arr}\"")];
             let inst = instance_with("snake6", &[sets[0].as_str(), sets[1].as_str()]);
-            let (parts, _, scales) = snakec::emit::meshes::parts(&inst);
+            let (parts, _, scales) = snakec_emit::meshes::parts(&inst);
             let n = scales.unwrap();
             assert!(n >= 100, "{shape} {arr}: only {n} scales");
             for q in parts.iter().filter(|q| q.name.starts_with("skin-")) {
@@ -232,7 +233,7 @@ fn modules_print_without_unsupported_spans_but_the_chamber_ceilings() {
             let on_ceiling = c.iter().all(|q| (q[2] - ceiling).abs() < 1e-4);
             assert!(on_bed || on_ceiling, "overhang at {c:?}");
             if on_ceiling {
-                ceiling_area += snakec::geometry::Mesh { vertices: c.to_vec(), triangles: vec![[0, 1, 2]] }.area();
+                ceiling_area += snakec_geometry::Mesh { vertices: c.to_vec(), triangles: vec![[0, 1, 2]] }.area();
             }
         }
     }
@@ -604,17 +605,17 @@ fn designs_near_the_examples_mesh_soundly_or_leave_parts_out() {
                 sets.push(format!("firmware.dir_pins=[{}]", pins(23)));
             }
             let path = root().join("designs").join(format!("{design}.toml"));
-            let mut sources = snakec::diag::Sources::default();
+            let mut sources = snakec_core::diag::Sources::default();
             let file = sources.add(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
             let overrides: Vec<_> = sets.iter().map(|s| sources.add("--set", s.clone())).collect();
-            let (inst, diags) = snakec::check(&sources, file, &overrides);
+            let (inst, diags) = snakec_core::check(&sources, file, &overrides);
             let Some(inst) = inst else {
-                assert!(snakec::diag::has_errors(&diags), "{design} {sets:?}: no instance and no error");
+                assert!(snakec_core::diag::has_errors(&diags), "{design} {sets:?}: no instance and no error");
                 rejected += 1;
                 continue;
             };
             built += 1;
-            let problems = snakec::geometry::printability::problems(&inst.design);
+            let problems = snakec_core::dims::printability::problems(&inst.design);
             // Every problem is reported as a warning with its code.
             for p in &problems {
                 assert!(diags.iter().any(|d| d.code == p.code && !d.is_error()), "{design} {sets:?}: {} unreported", p.message);
@@ -622,9 +623,9 @@ fn designs_near_the_examples_mesh_soundly_or_leave_parts_out() {
             if !problems.is_empty() {
                 spoiled += 1;
             }
-            let (parts, _, scales) = snakec::emit::meshes::parts(&inst);
+            let (parts, _, scales) = snakec_emit::meshes::parts(&inst);
             let groups: Vec<_> = problems.iter().map(|p| p.group).collect();
-            use snakec::geometry::printability::Group;
+            use snakec_core::dims::printability::Group;
             for q in &parts {
                 let g = if q.name.starts_with("skin-") {
                     Group::Skin

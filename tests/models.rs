@@ -5,13 +5,13 @@
 mod common;
 
 use nalgebra::{Matrix4, Rotation3, Vector3};
-use snakec::design::{Arrangement, Design};
-use snakec::diag::{Code, Sources};
-use snakec::model::arm::{self, Kin};
-use snakec::model::cable::{self, SectionParams};
-use snakec::model::friction::{self, ScaleFriction, Travel};
-use snakec::model::spiral;
-use snakec::model::Instance;
+use snakec_core::design::{Arrangement, Design};
+use snakec_core::diag::{Code, Sources};
+use snakec_core::model::arm::{self, Kin};
+use snakec_core::model::cable::{self, SectionParams};
+use snakec_core::model::friction::{self, ScaleFriction, Travel};
+use snakec_core::model::spiral;
+use snakec_core::model::Instance;
 use std::f64::consts::PI;
 
 fn deg(x: f64) -> f64 {
@@ -24,7 +24,7 @@ fn load(path: &str, sets: &[&str]) -> (Option<Instance>, Vec<Code>) {
     let mut s = Sources::default();
     let f = s.add(path, text);
     let o: Vec<_> = sets.iter().map(|x| s.add("--set", x.to_string())).collect();
-    let (inst, diags) = snakec::check(&s, f, &o);
+    let (inst, diags) = snakec_core::check(&s, f, &o);
     (inst, diags.iter().map(|d| d.code).collect())
 }
 
@@ -86,7 +86,7 @@ fn central_axis_properties_p5_1_to_p5_3_hold() {
         assert!((f.g_x.dot(&f.g_y)).abs() < 1e-12 && (f.g_x.cross(&f.g_y) - f.g_z).norm() < 1e-12);
         // Every section start is equally far from the axis (the circle of eq 5.21).
         let d: Vec<f64> = sh.frames.iter().map(|t| {
-            let x = f.from_base.transform_point(&snakec::model::pcc::translation(t).into());
+            let x = f.from_base.transform_point(&snakec_core::model::pcc::translation(t).into());
             x.y.hypot(x.z)
         }).collect();
         for x in &d {
@@ -144,9 +144,9 @@ fn section_statics_match_quadrature_and_symmetry() {
 fn pipe_speed_is_eq_5_27() {
     let s = spiral::screw(deg(90.0), deg(120.0), 0.065);
     let th = spiral::travel_angle(&s);
-    let v = spiral::pipe_speed(&s, 0.01, 6.0, snakec::design::Phase::Lag);
+    let v = spiral::pipe_speed(&s, 0.01, 6.0, snakec_core::design::Phase::Lag);
     assert!((v - 2.0 * PI * 0.01 / 6.0 * th.cos()).abs() < 1e-15);
-    assert!(spiral::pipe_speed(&s, 0.01, 6.0, snakec::design::Phase::Lead) < 0.0);
+    assert!(spiral::pipe_speed(&s, 0.01, 6.0, snakec_core::design::Phase::Lead) < 0.0);
     // A nearly straight robot advances at 2πr/T: its tail tangent is the axis.
     let s0 = spiral::screw(1e-7, deg(120.0), 0.065);
     assert!(spiral::travel_angle(&s0) < 1e-6);
@@ -181,7 +181,7 @@ fn webster_jones(kappa: f64, phi: f64, s: f64) -> Matrix4<f64> {
 #[test]
 fn pcc_transforms_match_webster_and_jones_2010() {
     for (k, phi, s) in [(5.0, 0.3, 0.1), (12.0, 2.5, 0.08), (1.0, -1.2, 0.5), (20.0, PI, 0.1)] {
-        let ours = snakec::model::pcc::arc_in_plane(k, phi, s);
+        let ours = snakec_core::model::pcc::arc_in_plane(k, phi, s);
         let theirs = webster_jones(k, phi, s);
         assert!((ours - theirs).norm() < 1e-12, "κ={k} φ={phi}: {ours} vs {theirs}");
         // Eq 6.22 with h = 0 is the same arc.
@@ -189,7 +189,7 @@ fn pcc_transforms_match_webster_and_jones_2010() {
         assert!((kin.forward(&[phi, k]) - theirs).norm() < 1e-12);
     }
     // Eq 5.9 is the same arc, seen in a frame where it starts along +x and bends to +y.
-    let t = snakec::model::pcc::arc_xy(7.0, 0.1);
+    let t = snakec_core::model::pcc::arc_xy(7.0, 0.1);
     let w = webster_jones(7.0, 0.0, 0.1);
     // Map (x, y, z)_WJ → (z, x, y) ours: WJ starts along z and bends toward x.
     assert!((t[(0, 3)] - w[(2, 3)]).abs() < 1e-15 && (t[(1, 3)] - w[(0, 3)]).abs() < 1e-15);
@@ -332,7 +332,7 @@ fn poses_report_tips_and_cables_under_both_models() {
     let a = load("designs/arm2.toml", &[]).0.unwrap().arm.unwrap();
     assert_eq!(a.poses.len(), 4);
     let straight = &a.poses[0];
-    let tip = snakec::model::pcc::translation(&straight.tip);
+    let tip = snakec_core::model::pcc::translation(&straight.tip);
     assert!((tip - Vector3::new(0.0, 0.0, 2.0 * (0.1 + 2.0 * 0.005))).norm() < 1e-12);
     // A planar C-curve of two 45° sections bends by 90° in all.
     let c = &a.poses[1];

@@ -3,17 +3,17 @@
 //! as diagnostics (or a build), and render.
 
 use proptest::prelude::*;
-use snakec::diag::{render, Sources};
+use snakec_core::diag::{render, Sources};
 
 fn run(text: &str, sets: &[String]) {
     let mut sources = Sources::default();
     let file = sources.add("fuzz.toml", text);
     let overrides: Vec<_> = sets.iter().map(|s| sources.add("--set", s.clone())).collect();
-    let (artifacts, diags) = snakec::compile(&sources, file, &overrides);
+    let (artifacts, diags) = snakec_emit::compile(&sources, file, &overrides);
     let _ = render::text(&sources, &diags);
     let _ = render::json(&sources, &diags);
     // A design either builds or says why not.
-    assert!(artifacts.is_some() || snakec::diag::has_errors(&diags));
+    assert!(artifacts.is_some() || snakec_core::diag::has_errors(&diags));
 }
 
 const KEYS: &[&str] = &[
@@ -109,7 +109,7 @@ fn concurrent_compiles_are_deterministic() {
     let build = || {
         let mut sources = Sources::default();
         let file = sources.add("designs/snake6.toml", SNAKE6);
-        snakec::compile(&sources, file, &[]).0.expect("snake6 builds")
+        snakec_emit::compile(&sources, file, &[]).0.expect("snake6 builds")
     };
     let reference = build();
     std::thread::scope(|s| {

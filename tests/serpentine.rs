@@ -3,9 +3,9 @@
 //! friction, RA/CA reversal (§3.2.3), steering by bias (§3.2.4), pressure amplitude
 //! (§3.2.3), c reversal (eq 4.9) and approximate reversibility (eq 4.2, §4.2.3).
 
-use snakec::design::{FrictionLaw, Inertia};
-use snakec::model::navigation::{Action, NavConfig, NavEnv};
-use snakec::model::serpentine::{no_slip_speed, simulate, CurvatureWave, Params, Serpentine, Summary};
+use snakec_core::design::{FrictionLaw, Inertia};
+use snakec_core::model::navigation::{Action, NavConfig, NavEnv};
+use snakec_core::model::serpentine::{no_slip_speed, simulate, CurvatureWave, Params, Serpentine, Summary};
 
 fn params(mu: (f64, f64, f64), inertia: Inertia) -> Params {
     Params { length: 1.0, period: 1.0, mu_f: mu.0, mu_b: mu.1, mu_t: mu.2, gravity: 9.81, inertia, law: FrictionLaw::Hu, delta_rel: 1e-3 }

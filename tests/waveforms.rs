@@ -4,13 +4,13 @@
 mod common;
 
 use common::{root, snakec};
-use snakec::diag::Sources;
+use snakec_core::diag::Sources;
 
-fn compile(design: &str) -> Vec<snakec::emit::Artifact> {
+fn compile(design: &str) -> Vec<snakec_emit::Artifact> {
     let path = root().join("designs").join(format!("{design}.toml"));
     let mut sources = Sources::default();
     let id = sources.add(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
-    let (arts, diags) = snakec::compile(&sources, id, &[]);
+    let (arts, diags) = snakec_emit::compile(&sources, id, &[]);
     arts.unwrap_or_else(|| panic!("{design}: {diags:?}"))
 }
 

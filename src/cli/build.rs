@@ -5,7 +5,7 @@
 //! leaves the previous output untouched.
 
 use super::{default_out, load_sources, print_diagnostics, usage_error, DesignOpts, Exit};
-use crate::emit::Artifact;
+use snakec_emit::Artifact;
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -25,10 +25,10 @@ pub fn run(a: BuildArgs) -> Exit {
         Ok(x) => x,
         Err(e) => return usage_error(e),
     };
-    let (artifacts, diags) = crate::compile(&sources, file, &overrides);
+    let (artifacts, diags) = snakec_emit::compile(&sources, file, &overrides);
     print_diagnostics(&sources, &diags);
     let Some(artifacts) = artifacts else {
-        eprintln!("{}: {}; nothing written", a.file.display(), crate::diag::render::summary(&diags));
+        eprintln!("{}: {}; nothing written", a.file.display(), snakec_core::diag::render::summary(&diags));
         return Exit::DesignErrors;
     };
     let out = a.out.unwrap_or_else(|| default_out(&a.file));

@@ -1,7 +1,7 @@
 //! `snakec check FILE...`: validate designs and print every diagnostic.
 
 use super::{load_sources, print_diagnostics, usage_error, DesignOpts, Exit};
-use crate::diag::{has_errors, render};
+use snakec_core::diag::{has_errors, render};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -30,7 +30,7 @@ pub fn run(a: CheckArgs) -> Exit {
             Ok(x) => x,
             Err(e) => return usage_error(e),
         };
-        let (_, diags) = crate::check(&sources, file, &overrides);
+        let (_, diags) = snakec_core::check(&sources, file, &overrides);
         if has_errors(&diags) {
             exit = Exit::DesignErrors;
         }

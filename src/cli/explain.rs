@@ -1,7 +1,7 @@
 //! `snakec explain CODE`: the long explanation of a diagnostic code.
 
 use super::{usage_error, Exit};
-use crate::diag::Code;
+use snakec_core::diag::Code;
 
 #[derive(clap::Args, Debug)]
 pub struct ExplainArgs {

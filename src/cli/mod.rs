@@ -8,7 +8,7 @@ mod schema;
 mod simulate;
 mod sweep;
 
-use crate::diag::{render, Diagnostic, FileId, Sources};
+use snakec_core::diag::{render, Diagnostic, FileId, Sources};
 use clap::{Parser, Subcommand};
 use std::path::{Path, PathBuf};
 

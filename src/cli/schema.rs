@@ -2,7 +2,7 @@
 //! field reference that docs/design-language.md embeds.
 
 use super::Exit;
-use crate::design::schema;
+use snakec_core::design::schema;
 
 #[derive(clap::Args, Debug)]
 pub struct SchemaArgs {

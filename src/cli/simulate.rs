@@ -19,9 +19,9 @@
 //! the error against time.
 
 use super::{load_sources, print_diagnostics, progress_bar, usage_error, DesignOpts, Exit};
-use crate::design::{Body, Family, Inertia};
-use crate::emit::num::{self, r};
-use crate::model::serpentine::{self, State};
+use snakec_core::design::{Body, Family, Inertia};
+use snakec_emit::num::{self, r};
+use snakec_core::model::serpentine::{self, State};
 use plotters::prelude::*;
 use serde_json::json;
 use std::path::PathBuf;
@@ -45,10 +45,10 @@ pub fn run(a: SimulateArgs) -> Exit {
         Ok(x) => x,
         Err(e) => return usage_error(e),
     };
-    let (inst, diags) = crate::check(&sources, file, &overrides);
+    let (inst, diags) = snakec_core::check(&sources, file, &overrides);
     print_diagnostics(&sources, &diags);
     let Some(inst) = inst else {
-        eprintln!("{}: {}; nothing simulated", a.file.display(), crate::diag::render::summary(&diags));
+        eprintln!("{}: {}; nothing simulated", a.file.display(), snakec_core::diag::render::summary(&diags));
         return Exit::DesignErrors;
     };
     let d = &inst.design;
@@ -100,7 +100,7 @@ pub fn run(a: SimulateArgs) -> Exit {
         "turning_rate_rad_per_s": if summary.turning_rate.abs() < 1e-9 { 0.0 } else { r(summary.turning_rate) },
         "travel_vs_heading_deg": num::deg(summary.travel_vs_heading),
         "averaged_over_periods": [periods / 2, periods],
-        "friction": crate::emit::model_json::ground_friction(d),
+        "friction": snakec_emit::model_json::ground_friction(d),
     });
     let svg = match plot(&samples, &snapshots) {
         Ok(s) => s,
@@ -138,10 +138,10 @@ pub struct SpiralPipe {
     pub contact: bool,
 }
 
-pub fn spiral_pipe(d: &crate::design::Design, sp: &crate::model::spiral::SpiralModel) -> SpiralPipe {
+pub fn spiral_pipe(d: &snakec_core::design::Design, sp: &snakec_core::model::spiral::SpiralModel) -> SpiralPipe {
     let sign = match d.waveform.phase {
-        crate::design::Phase::Lag => 1.0,
-        crate::design::Phase::Lead => -1.0,
+        snakec_core::design::Phase::Lag => 1.0,
+        snakec_core::design::Phase::Lead => -1.0,
     };
     let u = std::f64::consts::TAU * sp.radius / d.waveform.period;
     let (a, p) = (sp.screw.axis, sp.screw.point);
@@ -164,7 +164,7 @@ pub fn spiral_pipe(d: &crate::design::Design, sp: &crate::model::spiral::SpiralM
     }
 }
 
-fn simulate_spiral(a: &SimulateArgs, inst: &crate::model::Instance) -> Exit {
+fn simulate_spiral(a: &SimulateArgs, inst: &snakec_core::model::Instance) -> Exit {
     let d = &inst.design;
     let Some(sp) = &inst.spiral else { return usage_error("this spiral design has no spiral model") };
     let (periods, steps) = match run_length(a, d, d.simulation.steps_per_period) {
@@ -196,7 +196,7 @@ fn simulate_spiral(a: &SimulateArgs, inst: &crate::model::Instance) -> Exit {
         "roll_rate_rad_per_s": r(k.roll_rate),
         "contact_radius_m": r(k.contact_radius),
         "pipe_contact": k.contact,
-        "pitch_m": if crate::model::spiral::pitch(&sp.screw).is_finite() { json!(r(crate::model::spiral::pitch(&sp.screw))) } else { serde_json::Value::Null },
+        "pitch_m": if snakec_core::model::spiral::pitch(&sp.screw).is_finite() { json!(r(snakec_core::model::spiral::pitch(&sp.screw))) } else { serde_json::Value::Null },
     });
     let svg = match plot_spiral(&rows) {
         Ok(s) => s,
@@ -224,8 +224,8 @@ fn simulate_spiral(a: &SimulateArgs, inst: &crate::model::Instance) -> Exit {
 /// IK tracking of an arm design's trajectory over `--periods` laps (eq 6.22-6.27 with
 /// the least-bend null-space term, from the model's closed lap), with the cable lengths
 /// of the immersed-cable statics (eq 6.1-6.21).
-fn simulate_arm(a: &SimulateArgs, inst: &crate::model::Instance) -> Exit {
-    use crate::model::arm;
+fn simulate_arm(a: &SimulateArgs, inst: &snakec_core::model::Instance) -> Exit {
+    use snakec_core::model::arm;
     let d = &inst.design;
     let Body::Arm(body) = &d.body else { return usage_error("not an arm design") };
     let Some(tr) = &body.trajectory else {
@@ -235,8 +235,8 @@ fn simulate_arm(a: &SimulateArgs, inst: &crate::model::Instance) -> Exit {
         return usage_error("this arm design has no tracking model");
     };
     let per_lap = match tr {
-        crate::design::Trajectory::Circle { samples, .. } => *samples,
-        crate::design::Trajectory::Line { samples, .. } => 2 * *samples,
+        snakec_core::design::Trajectory::Circle { samples, .. } => *samples,
+        snakec_core::design::Trajectory::Line { samples, .. } => 2 * *samples,
     };
     let (periods, _) = match run_length(a, d, per_lap) {
         Ok(x) => x,
@@ -282,7 +282,7 @@ fn simulate_arm(a: &SimulateArgs, inst: &crate::model::Instance) -> Exit {
     let summary_json = json!({
         "robot": d.name,
         "model": "IK tracking, eq 6.22-6.27 with a least-bend null-space term; cable lengths from the immersed-cable statics, eq 6.1-6.21",
-        "trajectory": match tr { crate::design::Trajectory::Circle { .. } => "circle", _ => "line, out and back" },
+        "trajectory": match tr { snakec_core::design::Trajectory::Circle { .. } => "circle", _ => "line, out and back" },
         "periods": periods,
         "samples": pts.len(),
         "max_error_m": r(max_err),
@@ -314,7 +314,7 @@ fn simulate_arm(a: &SimulateArgs, inst: &crate::model::Instance) -> Exit {
 
 /// The target (grey) and tip (blue) paths seen from above, in mm, equal scales (top),
 /// and the tip error in µm against time (bottom).
-fn plot_arm(pts: &[crate::model::arm::TrackPoint]) -> Result<String, String> {
+fn plot_arm(pts: &[snakec_core::model::arm::TrackPoint]) -> Result<String, String> {
     let (w, h) = (800u32, 1000u32);
     let xy = |v: &nalgebra::Vector3<f64>| (v.x * 1e3, v.y * 1e3);
     let all: Vec<(f64, f64)> = pts.iter().flat_map(|(_, a, b)| [xy(a), xy(b)]).collect();
@@ -459,7 +459,7 @@ fn default_csv(design: &std::path::Path) -> std::path::PathBuf {
 
 /// Periods and steps per period of a run, or the usage error that refuses it: every
 /// step is kept for the CSV, so runs whose output would not fit in memory are refused.
-fn run_length(a: &SimulateArgs, d: &crate::design::Design, steps: usize) -> Result<(usize, usize), Exit> {
+fn run_length(a: &SimulateArgs, d: &snakec_core::design::Design, steps: usize) -> Result<(usize, usize), Exit> {
     const MAX_ROWS: usize = 5_000_000;
     if a.periods == Some(0) {
         return Err(usage_error("--periods must be at least 1"));

@@ -1,12 +1,12 @@
 //! `snakec sweep FILE --vary PATH=START..END:STEP ... [--metric NAME ...] -o OUT.csv
 //! [--plot OUT.svg] [--shard K/N] [--threads N]`: a design-space sweep as tidy CSV.
 //!
-//! The computation is [`crate::model::sweep`]; this file reads the design, writes the
+//! The computation is [`snakec_core::model::sweep`]; this file reads the design, writes the
 //! CSV (and the plot), and shows a progress bar when stderr is a terminal.
 
 use super::{load_sources, print_diagnostics, usage_error, DesignOpts, Exit};
-use crate::diag::{has_errors, render};
-use crate::model::sweep::{self, Metric, Plan};
+use snakec_core::diag::{has_errors, render};
+use snakec_core::model::sweep::{self, Metric, Plan};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -54,7 +54,7 @@ pub fn run(a: SweepArgs) -> Exit {
         Ok(x) => x,
         Err(e) => return usage_error(e),
     };
-    let (base, diags) = crate::design::load(&sources, file, &overrides);
+    let (base, diags) = snakec_core::design::load(&sources, file, &overrides);
     if has_errors(&diags) {
         print_diagnostics(&sources, &diags);
         eprintln!("{}: {}; no sweep", a.file.display(), render::summary(&diags));
@@ -146,7 +146,7 @@ pub fn run(a: SweepArgs) -> Exit {
         eprintln!("{} points have no value for some metric (e.g. no static solution); those cells are empty", stats.no_value);
     }
     if let Some(p) = &a.plot {
-        let svg = crate::emit::plots::sweep_svg(&plan, &data);
+        let svg = snakec_emit::plots::sweep_svg(&plan, &data);
         if let Err(e) = std::fs::write(p, svg) {
             return usage_error(format!("cannot write {}: {e}", p.display()));
         }

@@ -1,0 +1,85 @@
+//! firmware/<name>/ for the cable arm: a stepper sketch, `waveform.h` (PROGMEM step
+//! tables, one per cable, from [`CableTimeline::of`]: the IK trajectory with the
+//! immersed-cable statics when the design has one, else the poses by eq 6.28) and `config.h` (pins, loop rate,
+//! steps per mm), rendered from templates/firmware/arm*.j2.
+
+use super::firmware::{c_float, pin_list, render, ticks_per_line};
+use super::Artifact;
+use snakec_core::design::Body;
+use snakec_core::model::cable_steps::CableTimeline;
+use snakec_core::model::Instance;
+use minijinja::context;
+
+const SKETCH: &str = include_str!("../../../templates/firmware/arm.ino.j2");
+const WAVEFORM_H: &str = include_str!("../../../templates/firmware/arm_waveform.h.j2");
+const CONFIG_H: &str = include_str!("../../../templates/firmware/arm_config.h.j2");
+const PER_LINE: usize = 12;
+
+/// Longest telemetry line: t_ms (10 digits), target and position as ",-2147483648"
+/// (12 each), CR LF.
+pub fn telemetry_max_chars(cables: usize) -> usize {
+    10 + cables * 24 + 2
+}
+
+/// The most steps one cable takes per tick when it follows the tables, doubled for
+/// margin (at least 4).
+pub fn max_steps_per_tick(steps: &[Vec<i32>], period_ticks: u64) -> i64 {
+    let samples = steps.first().map_or(1, |s| s.len()).max(1);
+    let per_sample = steps
+        .iter()
+        .flat_map(|s| (0..s.len()).map(move |j| (s[(j + 1) % s.len()] as i64 - s[j] as i64).abs()))
+        .max()
+        .unwrap_or(0);
+    let per_tick = (per_sample as f64 * samples as f64 / period_ticks as f64).ceil() as i64;
+    (2 * per_tick).max(4)
+}
+
+pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
+    let d = &inst.design;
+    let (Body::Arm(arm), Some(fw)) = (&d.body, &d.firmware) else { return };
+    let Some(timeline) = CableTimeline::of(d, arm, inst.arm.as_ref(), fw.samples) else { return };
+    let cables = arm.sections * arm.cables;
+    let steps = timeline.steps();
+    let loop_period_us = (1e6 / fw.loop_rate).round().max(1.0) as u64;
+    let dt = loop_period_us as f64 * 1e-6;
+    let period_ticks = (timeline.period / dt).round().max(1.0) as u64;
+    let rows: Vec<minijinja::Value> = steps
+        .iter()
+        .enumerate()
+        .map(|(c, s)| {
+            let lo = s.iter().min().copied().unwrap_or(0);
+            let hi = s.iter().max().copied().unwrap_or(0);
+            let values = s
+                .chunks(PER_LINE)
+                .map(|c| c.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "))
+                .collect::<Vec<_>>()
+                .join(",\n    ");
+            context! {
+                cable => c, section => c / arm.cables + 1, index => c % arm.cables + 1,
+                range => format!("{lo} to {hi} steps"), values => values,
+            }
+        })
+        .collect();
+    let ctx = context! {
+        name => d.name.clone(),
+        description => timeline.source.clone(),
+        cables => cables,
+        loop_rate_hz => c_float(1.0 / dt),
+        loop_period_us => loop_period_us,
+        period_s => c_float(period_ticks as f64 * dt),
+        period_ticks => period_ticks,
+        samples => fw.samples,
+        max_steps_per_tick => max_steps_per_tick(&steps, period_ticks),
+        telemetry_every => ticks_per_line(telemetry_max_chars(cables), 1.0 / dt, fw.baud),
+        telemetry_max_chars => telemetry_max_chars(cables),
+        baud => fw.baud,
+        steps_per_rev => arm.steps_per_rev,
+        microsteps => arm.microsteps,
+        pulley_mm => c_float(arm.pulley_radius * 1e3),
+        steps_per_mm => c_float(timeline.steps_per_m / 1e3),
+        step_pins => pin_list(&fw.step_pins[..cables.min(fw.step_pins.len())]),
+        dir_pins => pin_list(&fw.dir_pins[..cables.min(fw.dir_pins.len())]),
+        rows => rows,
+    };
+    render(&d.name, [SKETCH, WAVEFORM_H, CONFIG_H], &ctx, out);
+}

@@ -1,0 +1,43 @@
+//! controls.csv: one period of actuator targets for the simulator, derived from the
+//! same drive as the firmware, so the simulated robot runs the hardware's waveform.
+//!
+//! Header `t,<actuator name>,...`, then one row per firmware table sample (64 when
+//! the design has no firmware), t in [0, T). Planar: each path's pressure from the
+//! waveform, Δp = left − right per half-module through the air-path map,
+//! κ = K_b·Δp (eq 4.6), joint angle = κ × link length. Spiral: every section bent by
+//! θ with orientation φ = ±2πt/T (eq 5.28's intent), as two hinge angles per joint.
+//! Arm: baseline cable lengths (eq 6.28, the geometry the MJCF tendons follow) of the
+//! IK trajectory the firmware plays when the design has one, else of its poses, each
+//! held in turn.
+
+use super::mjcf::{actuator_names, n, targets};
+use super::Artifact;
+use snakec_core::model::Instance;
+use std::fmt::Write;
+
+/// Rows per period.
+pub fn samples(inst: &Instance) -> usize {
+    inst.design.firmware.as_ref().map(|f| f.samples).unwrap_or(64).max(2)
+}
+
+pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
+    let c = &inst.chain;
+    let names = actuator_names(c);
+    let mut s = String::from("t");
+    for a in &names {
+        s.push(',');
+        s.push_str(a);
+    }
+    s.push('\n');
+    let rows = samples(inst);
+    let period = c.period();
+    for i in 0..rows {
+        let t = i as f64 * period / rows as f64;
+        let _ = write!(s, "{}", n(t));
+        for v in targets(inst, t) {
+            let _ = write!(s, ",{}", n(v));
+        }
+        s.push('\n');
+    }
+    out.push(Artifact::text("controls.csv", s));
+}

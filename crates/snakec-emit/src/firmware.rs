@@ -1,0 +1,223 @@
+//! firmware/<name>/: the Arduino Mega 2560 sketch, `waveform.h` (PROGMEM tables in the
+//! pressure sensor's ADC counts) and `config.h` (pins, PID gains, loop rate, limits),
+//! rendered from the minijinja templates in templates/firmware/.
+//!
+//! The templates are compiled into the binary, so `compile()` stays pure.
+
+use super::Artifact;
+use snakec_core::design::checks::sensor::sensor_range;
+use snakec_core::design::Firmware;
+use snakec_core::model::waveform::Drive;
+use snakec_core::model::Instance;
+use minijinja::{context, Environment};
+
+const SKETCH: &str = include_str!("../../../templates/firmware/sketch.ino.j2");
+const WAVEFORM_H: &str = include_str!("../../../templates/firmware/waveform.h.j2");
+const CONFIG_H: &str = include_str!("../../../templates/firmware/config.h.j2");
+
+/// First analog input as a digital pin number on the Mega (A0 = 54).
+const A0: u8 = 54;
+/// Table values per line of waveform.h.
+const PER_LINE: usize = 16;
+
+/// The ASDXAVX100PGAA5 transfer function read by a 10-bit ADC on the sensor's own
+/// supply: counts = 1024·(0.8·P/Pmax + 0.1), not rounded.
+pub fn counts(p: f64, full_scale: f64) -> f64 {
+    1024.0 * (0.8 * p / full_scale + 0.1)
+}
+
+/// Inverse of [`counts`]: gauge pressure of an ADC reading, Pa.
+pub fn pressure_of_counts(c: f64, full_scale: f64) -> f64 {
+    (c / 1024.0 - 0.1) / 0.8 * full_scale
+}
+
+/// Table samples of channel `ch`: the drive clamped to [0, max], in whole counts.
+pub fn table(drive: &Drive, ch: usize, samples: usize, reverse: bool, max: f64, full_scale: f64) -> Vec<u16> {
+    (0..samples)
+        .map(|j| {
+            let t = j as f64 * drive.period() / samples as f64;
+            let p = drive.pressure(ch, t, reverse).clamp(0.0, max);
+            counts(p, full_scale).round() as u16
+        })
+        .collect()
+}
+
+/// Longest telemetry line: t_ms (10 digits), set and meas as ",-689.48" (8 each),
+/// pwm ",255" (4), CR LF.
+pub fn telemetry_max_chars(channels: usize) -> usize {
+    10 + channels * (8 + 8 + 4) + 2
+}
+
+/// Loop ticks per telemetry line: the longest line takes at most half of that time.
+pub fn telemetry_every(channels: usize, loop_rate: f64, baud: u32) -> usize {
+    ticks_per_line(telemetry_max_chars(channels), loop_rate, baud)
+}
+
+/// Loop ticks that a line of `chars` characters needs so that it takes at most half of
+/// them on the wire (10 bits per character).
+pub fn ticks_per_line(chars: usize, loop_rate: f64, baud: u32) -> usize {
+    let line_s = chars as f64 * 10.0 / baud as f64;
+    ((line_s / (0.5 / loop_rate)).ceil() as usize).max(1)
+}
+
+pub(super) fn pin_list(pins: &[u8]) -> String {
+    pins.iter()
+        .map(|&p| if p >= A0 { format!("A{}", p - A0) } else { p.to_string() })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A float literal for C with fixed formatting.
+pub(super) fn c_float(x: f64) -> String {
+    let s = format!("{:.6}", x);
+    let s = s.trim_end_matches('0');
+    if s.ends_with('.') {
+        format!("{s}0")
+    } else {
+        s.to_string()
+    }
+}
+
+fn rows(drive: &Drive, fw: &Firmware, reverse: bool, max: f64, fs: f64) -> Vec<minijinja::Value> {
+    (0..drive.channels())
+        .map(|ch| {
+            let t = table(drive, ch, fw.samples, reverse, max, fs);
+            let peak = t.iter().map(|&c| pressure_of_counts(c as f64, fs)).fold(0.0, f64::max);
+            let values = t
+                .chunks(PER_LINE)
+                .map(|c| c.iter().map(|v| v.to_string()).collect::<Vec<_>>().join(", "))
+                .collect::<Vec<_>>()
+                .join(",\n    ");
+            context! { ch => ch, values => values, peak_kpa => format!("{:.2}", peak / 1e3) }
+        })
+        .collect()
+}
+
+pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
+    let d = &inst.design;
+    let (Some(fw), Some(drive)) = (&d.firmware, &inst.drive) else { return };
+    // Validation guarantees a pressure limit and a known sensor for pneumatic robots.
+    let (Some(max), Some(fs)) = (fw.max_pressure, sensor_range(&fw.sensor)) else { return };
+    let n = drive.channels();
+    let loop_period_us = (1e6 / fw.loop_rate).round().max(1.0) as u64;
+    let dt = loop_period_us as f64 * 1e-6;
+    let period_ticks = (drive.period() / dt).round().max(1.0) as u64;
+    let span: f64 = 0.8 * 1024.0;
+    let (steer_left, steer_right) = drive.steer_channels().map(|(l, r)| (l as i64, r as i64)).unwrap_or((-1, -1));
+    let (init_ch, init_bias) = drive.steady_bias().map(|(c, b)| (c as i64, b)).unwrap_or((-1, 0.0));
+    let description = match drive {
+        Drive::Planar(p) => format!(
+            "{} drive, p_m = {:.2} kPa, phase `{}` forward",
+            if p.kind == snakec_core::design::WaveKind::Sinusoidal { "Sinusoidal (eq 4.9)" } else { "Piecewise-linear (Fig 2.9)" },
+            p.amplitude / 1e3,
+            if p.phase == snakec_core::design::Phase::Lag { "lag" } else { "lead" }
+        ),
+        Drive::Spiral(s) => format!(
+            "Spiral allocation (eq 5.28): bend {:.2} deg, orientation +-2*pi*t/T, least total pressure",
+            s.bend.to_degrees()
+        ),
+    };
+    let ctx = context! {
+        name => d.name.clone(),
+        description => description,
+        channels => n,
+        loop_rate_hz => c_float(1.0 / dt),
+        loop_period_us => loop_period_us,
+        dt_s => c_float(dt),
+        period_s => c_float(period_ticks as f64 * dt),
+        period_ticks => period_ticks,
+        samples => fw.samples,
+        telemetry_every => telemetry_every(n, 1.0 / dt, fw.baud),
+        telemetry_max_chars => telemetry_max_chars(n),
+        baud => fw.baud,
+        kp => c_float(fw.pid.kp),
+        ki => c_float(fw.pid.ki),
+        kd => c_float(fw.pid.kd),
+        max_kpa => c_float(max / 1e3),
+        sensor => fw.sensor.clone(),
+        full_scale_kpa => c_float(fs / 1e3),
+        fault_low => (1024.0_f64 * 0.1 - 0.02 * span).floor() as i64,
+        fault_high => (1024.0_f64 * 0.9 + 0.02 * span).ceil() as i64,
+        steer_left => steer_left,
+        steer_right => steer_right,
+        init_bias_ch => init_ch,
+        init_bias_kpa => c_float(init_bias / 1e3),
+        valve_pins => pin_list(&fw.valve_pins[..n.min(fw.valve_pins.len())]),
+        sensor_pins => pin_list(&fw.sensor_pins[..n.min(fw.sensor_pins.len())]),
+        tables => vec![
+            context! { name => "WAVE_FWD", rows => rows(drive, fw, false, max, fs) },
+            context! { name => "WAVE_BWD", rows => rows(drive, fw, true, max, fs) },
+        ],
+    };
+    render(&d.name, [SKETCH, WAVEFORM_H, CONFIG_H], &ctx, out);
+}
+
+/// Renders the sketch, waveform.h and config.h templates into firmware/<name>/.
+pub(super) fn render(name: &str, templates: [&str; 3], ctx: &minijinja::Value, out: &mut Vec<Artifact>) {
+    let mut env = Environment::new();
+    if let Ok(syntax) = minijinja::syntax::SyntaxConfig::builder().keep_trailing_newline(true).build() {
+        env.set_syntax(syntax);
+    }
+    let files = [format!("{name}.ino"), "waveform.h".into(), "config.h".into()];
+    for (file, src) in files.iter().zip(templates) {
+        // The templates are fixed at build time and covered by tests; a failure here is
+        // a bug, reported in the file rather than by a panic.
+        let text = env
+            .render_str(src, ctx)
+            .unwrap_or_else(|e| format!("// snakec template error in {file}: {e}\n#error \"snakec template error\"\n"));
+        out.push(Artifact::text(format!("firmware/{name}/{file}"), text));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use snakec_core::design::{Phase, Steer, WaveKind};
+    use snakec_core::model::waveform::PressureDrive;
+
+    const PSI: f64 = 6_894.757_293_168_361;
+    const FS: f64 = 100.0 * PSI;
+
+    #[test]
+    fn transfer_function_at_datasheet_points() {
+        // 0 psi -> 0.5 V, 50 psi -> 2.5 V, 100 psi -> 4.5 V on a 5 V, 10-bit ADC.
+        assert!((counts(0.0, FS) - 0.5 / 5.0 * 1024.0).abs() < 1e-9);
+        assert!((counts(50.0 * PSI, FS) - 512.0).abs() < 1e-9);
+        assert!((counts(FS, FS) - 4.5 / 5.0 * 1024.0).abs() < 1e-9);
+        for c in [102.4, 300.0, 921.6] {
+            assert!((counts(pressure_of_counts(c, FS), FS) - c).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn tables_are_clamped_to_the_limit_and_never_negative() {
+        let p = PressureDrive {
+            kind: WaveKind::Sinusoidal,
+            paths: 4,
+            amplitude: 200e3,
+            period: 1.0,
+            phase: Phase::Lag,
+            steer: Steer::None,
+            bias: 0.0,
+        };
+        let drive = Drive::Planar(p);
+        let max = 150e3;
+        for ch in 0..4 {
+            for reverse in [false, true] {
+                let t = table(&drive, ch, 64, reverse, max, FS);
+                assert!(t.iter().all(|&c| c as f64 <= counts(max, FS) + 0.5 && c as f64 >= counts(0.0, FS) - 0.5));
+                assert!(t.iter().any(|&c| c == counts(max, FS).round() as u16), "the clamp was not reached");
+            }
+        }
+    }
+
+    #[test]
+    fn telemetry_line_fits_in_half_its_window() {
+        for (ch, rate, baud) in [(4, 200.0, 115_200), (3, 200.0, 115_200), (16, 1000.0, 9600), (1, 50.0, 2_000_000)] {
+            let k = telemetry_every(ch, rate, baud);
+            let line_s = (10 + ch * 20 + 2) as f64 * 10.0 / baud as f64;
+            assert!(line_s <= k as f64 * 0.5 / rate + 1e-12);
+            assert!(k == 1 || line_s > (k - 1) as f64 * 0.5 / rate, "{k} is not the smallest");
+        }
+    }
+}

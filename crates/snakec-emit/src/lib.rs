@@ -1,0 +1,81 @@
+//! snakec-emit, the emit stage: each file here turns a model instance into one kind of
+//! artifact, as named bytes. Nothing here touches the file system; the `snakec` binary
+//! writes the bytes. [`compile`] is the whole pipeline, source in, artifacts out.
+//!
+//! Output is deterministic: fields in fixed order, floats rounded to fixed
+//! significant digits, no timestamps.
+
+pub mod airpaths_json;
+pub mod arm_firmware;
+pub mod airpaths_svg;
+pub mod firmware;
+pub mod controls;
+pub mod manifest;
+pub mod mjcf;
+pub mod mesh_preview;
+pub mod meshes;
+pub mod model_json;
+pub mod num;
+pub mod waveforms_svg;
+pub mod urdf;
+pub mod plots;
+
+use snakec_core::diag::{Diagnostic, FileId, Sources};
+use snakec_core::model::Instance;
+
+/// One output file, with its path relative to the output folder.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Artifact {
+    pub path: String,
+    pub bytes: Vec<u8>,
+}
+
+impl Artifact {
+    pub fn text(path: impl Into<String>, text: String) -> Artifact {
+        Artifact { path: path.into(), bytes: text.into_bytes() }
+    }
+}
+
+/// An emitter: adds the artifacts it is responsible for.
+type Emitter = fn(&Instance, &mut Vec<Artifact>);
+
+/// The artifact kinds, in output order. Later stages plug in here.
+const EMITTERS: &[Emitter] = &[
+    airpaths_json::emit,
+    airpaths_svg::emit,
+    model_json::emit,
+    firmware::emit,
+    arm_firmware::emit,
+    waveforms_svg::emit,
+    mjcf::emit,
+    mjcf::emit_sidecar,
+    urdf::emit,
+    controls::emit,
+    plots::emit,
+    meshes::emit,
+];
+
+/// Emits every artifact of an instance, then the manifest over them.
+pub fn emit_all(inst: &Instance, design_source: &str) -> Vec<Artifact> {
+    let mut out = Vec::new();
+    for e in EMITTERS {
+        e(inst, &mut out);
+    }
+    out.sort_by(|a, b| a.path.cmp(&b.path));
+    let manifest = manifest::build(inst, design_source, &out);
+    out.push(manifest);
+    out
+}
+
+/// The whole pipeline: source in, artifacts out (or the reasons why not).
+pub fn compile(sources: &Sources, file: FileId, overrides: &[FileId]) -> (Option<Vec<Artifact>>, Vec<Diagnostic>) {
+    let (inst, diags) = snakec_core::check(sources, file, overrides);
+    let Some(inst) = inst else { return (None, diags) };
+    // The manifest hashes the design text together with the overrides applied to it.
+    let mut source = sources.text(file).to_string();
+    for &o in overrides {
+        source.push_str("\n# --set ");
+        source.push_str(sources.text(o));
+    }
+    (Some(emit_all(&inst, &source)), diags)
+}
