@@ -43,7 +43,8 @@ fn main() {
         let mut batch = BatchEnv::new(cfg.clone(), n);
         let targets: Vec<[f64; 2]> = (0..n).map(|i| [0.5 * (i as f64).cos(), 0.5 * (i as f64).sin().abs()]).collect();
         batch.reset(&targets);
-        let actions: Vec<Action> = (0..n).map(|i| Action { b1: 0.0, b2: if i % 2 == 0 { 50e3 } else { -50e3 }, c: 1.0 }).collect();
+        let actions: Vec<Action> =
+            (0..n).map(|i| Action { b1: 0.0, b2: if i % 2 == 0 { 50e3 } else { -50e3 }, c: 1.0 }).collect();
         let steps = 10;
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
         for (label, pool) in [("1 thread", Some(&one)), ("all threads", None)] {
@@ -67,7 +68,8 @@ fn main() {
         }
     }
     let Some(path) = args.get(1) else { return };
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).expect("read pyelastica json")).expect("json");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).expect("read pyelastica json")).expect("json");
     let f = |k: &str| v[k].as_f64().unwrap();
     let s: Vec<f64> = v["curvature_s_m"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     let h: Vec<Vec<f64>> = v["curvature_harmonics"]

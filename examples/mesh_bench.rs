@@ -8,11 +8,11 @@
 
 use snakec_core::design::Body;
 use snakec_emit::meshes;
+use snakec_geometry::prelude::*;
 use snakec_geometry::scales::SkinGeometry;
 use snakec_geometry::stl;
 use std::process::Command;
 use std::time::Instant;
-use snakec_geometry::prelude::*;
 
 fn instance(design: &str) -> snakec_core::model::Instance {
     let path = format!("designs/{design}.toml");
@@ -147,12 +147,19 @@ fn main() {
                 scad_tris += stl_triangles(&dst);
                 println!("  openscad {part:6}: {dt:8.3} s, {} triangles", stl_triangles(&dst));
             }
-            Ok(o) => println!("  openscad {part} failed: {}", String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("")),
+            Ok(o) => println!(
+                "  openscad {part} failed: {}",
+                String::from_utf8_lossy(&o.stderr).lines().last().unwrap_or("")
+            ),
             Err(e) => println!("  openscad not runnable: {e}"),
         }
     }
     if t_scad > 0.0 {
-        println!("  openscad {:9.3} s  {scad_tris:7} triangles  {:10.0} triangles/s", t_scad, scad_tris as f64 / t_scad);
+        println!(
+            "  openscad {:9.3} s  {scad_tris:7} triangles  {:10.0} triangles/s",
+            t_scad,
+            scad_tris as f64 / t_scad
+        );
         println!("  ratio (openscad wall time / snakec wall time): {:.0}x", t_scad / t_ours);
     }
 }

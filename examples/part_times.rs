@@ -2,9 +2,9 @@
 use snakec_core::design::Body;
 use snakec_geometry::bellows::ModuleGeometry;
 use snakec_geometry::molds::ChamberGeometry;
+use snakec_geometry::prelude::*;
 use snakec_geometry::scales::SkinGeometry;
 use std::time::Instant;
-use snakec_geometry::prelude::*;
 
 fn main() {
     let d = std::env::args().nth(1).unwrap_or_else(|| "snake6".into());

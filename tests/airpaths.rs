@@ -29,11 +29,10 @@ fn snake6_is_in_modes_a_b_c_d_a_b_when_paths_1_and_4_are_high() {
     let map = airpaths(&["designs/snake6.toml"], "ap-snake6");
     // At t = 0 the piecewise-linear drive has paths 1 and 4 high (Fig 2.9).
     let m0 = &map["modules"][0]["modes"][0];
-    let pressurized: Vec<u64> = m0["pressurized_chambers"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
-    let paths: Vec<u64> = pressurized
-        .iter()
-        .map(|&c| map["modules"][0]["chamber_paths"][(c - 1) as usize].as_u64().unwrap())
-        .collect();
+    let pressurized: Vec<u64> =
+        m0["pressurized_chambers"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    let paths: Vec<u64> =
+        pressurized.iter().map(|&c| map["modules"][0]["chamber_paths"][(c - 1) as usize].as_u64().unwrap()).collect();
     let mut paths = paths;
     paths.sort();
     assert_eq!(paths, vec![1, 4]);
@@ -77,7 +76,21 @@ fn auto_routing_reproduces_table_2_1_and_travels_for_any_length() {
 fn auto_routing_with_six_paths_and_three_segments() {
     let layout = "planar.layout=[\"left-1\",\"left-2\",\"left-3\",\"right-1\",\"right-2\",\"right-3\"]";
     let map = airpaths(
-        &["designs/snake6.toml", "--set", layout, "--set", "planar.paths=6", "--set", "planar.routing=\"auto\"", "--set", "firmware.valve_pins=[2,3,5,6,7,8]", "--set", "firmware.sensor_pins=[\"A0\",\"A1\",\"A2\",\"A3\",\"A4\",\"A5\"]", "--set", "firmware.loop_rate=\"100 Hz\""],
+        &[
+            "designs/snake6.toml",
+            "--set",
+            layout,
+            "--set",
+            "planar.paths=6",
+            "--set",
+            "planar.routing=\"auto\"",
+            "--set",
+            "firmware.valve_pins=[2,3,5,6,7,8]",
+            "--set",
+            "firmware.sensor_pins=[\"A0\",\"A1\",\"A2\",\"A3\",\"A4\",\"A5\"]",
+            "--set",
+            "firmware.loop_rate=\"100 Hz\"",
+        ],
         "ap-six",
     );
     assert_eq!(map["wave"]["traveling"], true);

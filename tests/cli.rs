@@ -28,20 +28,14 @@ fn explain_prints_the_long_text() {
 fn overrides_are_validated_like_the_file() {
     // A valid override changes the build.
     let out = scratch("set-ok").join("o");
-    let o = snakec()
-        .args(["build", "designs/snake6.toml", "--set", "planar.modules=8", "-o"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o =
+        snakec().args(["build", "designs/snake6.toml", "--set", "planar.modules=8", "-o"]).arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let map: serde_json::Value = serde_json::from_slice(&fs::read(out.join("airpaths.json")).unwrap()).unwrap();
     assert_eq!(map["modules"].as_array().unwrap().len(), 8);
 
     // An override with a wrong unit is reported, located in the --set text.
-    let o = snakec()
-        .args(["check", "designs/snake6.toml", "--set", "waveform.amplitude=\"20 mm\""])
-        .output()
-        .unwrap();
+    let o = snakec().args(["check", "designs/snake6.toml", "--set", "waveform.amplitude=\"20 mm\""]).output().unwrap();
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8(o.stderr).unwrap();
     assert!(err.contains("error[E0005]") && err.contains("--> --set:1:"), "{err}");
@@ -84,11 +78,8 @@ fn a_failed_build_leaves_the_previous_output_untouched() {
     let out = scratch("atomic").join("o");
     assert!(snakec().args(["build", "designs/snake6.toml", "-o"]).arg(&out).status().unwrap().success());
     let before = fs::read(out.join("manifest.json")).unwrap();
-    let o = snakec()
-        .args(["build", "designs/snake6.toml", "--set", "planar.modules=0", "-o"])
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o =
+        snakec().args(["build", "designs/snake6.toml", "--set", "planar.modules=0", "-o"]).arg(&out).output().unwrap();
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(fs::read(out.join("manifest.json")).unwrap(), before);
 }

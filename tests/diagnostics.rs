@@ -80,7 +80,10 @@ fn every_bad_design_is_reported_where_it_is_wrong() {
         } else {
             let want = fs::read_to_string(&snap).unwrap_or_default();
             if want != stderr {
-                failures.push(format!("{rel}: rendered output differs from {} (SNAKEC_BLESS=1 to update)\n{stderr}", snap.display()));
+                failures.push(format!(
+                    "{rel}: rendered output differs from {} (SNAKEC_BLESS=1 to update)\n{stderr}",
+                    snap.display()
+                ));
             }
         }
     }

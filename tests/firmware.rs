@@ -46,14 +46,24 @@ fn toolchain() -> bool {
 
 fn run(cmd: &mut Command) -> String {
     let o = cmd.output().unwrap_or_else(|e| panic!("cannot run {cmd:?}: {e}"));
-    assert!(o.status.success(), "{cmd:?} failed:\n{}\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{cmd:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 fn cflags(cxx: bool) -> Vec<String> {
-    let mut v: Vec<String> = ["-c", "-g", "-Os", "-ffunction-sections", "-fdata-sections"].iter().map(|s| s.to_string()).collect();
+    let mut v: Vec<String> =
+        ["-c", "-g", "-Os", "-ffunction-sections", "-fdata-sections"].iter().map(|s| s.to_string()).collect();
     if cxx {
-        v.extend(["-std=gnu++11", "-fpermissive", "-fno-exceptions", "-fno-threadsafe-statics"].iter().map(|s| s.to_string()));
+        v.extend(
+            ["-std=gnu++11", "-fpermissive", "-fno-exceptions", "-fno-threadsafe-statics"]
+                .iter()
+                .map(|s| s.to_string()),
+        );
     } else {
         v.push("-std=gnu11".into());
     }
@@ -86,7 +96,10 @@ fn core_lib() -> &'static PathBuf {
                 }
                 "S" => {
                     let mut c = Command::new("avr-gcc");
-                    c.args(["-c", "-g", "-x", "assembler-with-cpp"]).args(DEFS).arg(format!("-I{CORE}")).arg(format!("-I{VARIANT}"));
+                    c.args(["-c", "-g", "-x", "assembler-with-cpp"])
+                        .args(DEFS)
+                        .arg(format!("-I{CORE}"))
+                        .arg(format!("-I{VARIANT}"));
                     c
                 }
                 _ => continue,
@@ -105,7 +118,11 @@ fn harness() -> &'static PathBuf {
     static BIN: OnceLock<PathBuf> = OnceLock::new();
     BIN.get_or_init(|| {
         let out = scratch("simavr-harness").join("harness");
-        run(Command::new("gcc").args(["-O2", "-Wall", "-Werror", "-o"]).arg(&out).arg(root().join("tests/firmware/harness.c")).args(["-lsimavr", "-lm"]));
+        run(Command::new("gcc")
+            .args(["-O2", "-Wall", "-Werror", "-o"])
+            .arg(&out)
+            .arg(root().join("tests/firmware/harness.c"))
+            .args(["-lsimavr", "-lm"]));
         out
     })
 }
@@ -129,9 +146,19 @@ fn compile_design(design: &str) -> (PathBuf, snakec_core::model::Instance) {
         assert!(dir.join(&f).is_file(), "missing firmware/{design}/{f}");
     }
     let obj = out.join(format!("{design}.o"));
-    run(Command::new("avr-g++").args(cflags(true)).args(["-Wall", "-Wextra", "-Werror", "-x", "c++"]).arg(dir.join(format!("{design}.ino"))).arg("-o").arg(&obj));
+    run(Command::new("avr-g++")
+        .args(cflags(true))
+        .args(["-Wall", "-Wextra", "-Werror", "-x", "c++"])
+        .arg(dir.join(format!("{design}.ino")))
+        .arg("-o")
+        .arg(&obj));
     let elf = out.join(format!("{design}.elf"));
-    run(Command::new("avr-gcc").args(["-Os", "-g", "-Wl,--gc-sections", "-mmcu=atmega2560", "-o"]).arg(&elf).arg(&obj).arg(core_lib()).arg("-lm"));
+    run(Command::new("avr-gcc")
+        .args(["-Os", "-g", "-Wl,--gc-sections", "-mmcu=atmega2560", "-o"])
+        .arg(&elf)
+        .arg(&obj)
+        .arg(core_lib())
+        .arg("-lm"));
 
     let mut sources = Sources::default();
     let id = sources.add(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
@@ -159,7 +186,11 @@ fn symbol(elf: &Path, name: &str) -> Option<(u64, u64, char)> {
     nm.lines().find_map(|l| {
         let f: Vec<&str> = l.split_whitespace().collect();
         (f.len() == 4 && f[3] == name).then(|| {
-            (u64::from_str_radix(f[0], 16).unwrap(), u64::from_str_radix(f[1], 16).unwrap(), f[2].chars().next().unwrap())
+            (
+                u64::from_str_radix(f[0], 16).unwrap(),
+                u64::from_str_radix(f[1], 16).unwrap(),
+                f[2].chars().next().unwrap(),
+            )
         })
     })
 }
@@ -232,7 +263,8 @@ impl Run {
     }
     /// t_ms announced by an "OK <what> ... at t_ms=N" reply.
     fn ok_at(&self, what: &str) -> f64 {
-        let (_, l) = self.line_at(&format!("OK {what}")).unwrap_or_else(|| panic!("no `OK {what}` reply in {:#?}", self.lines));
+        let (_, l) =
+            self.line_at(&format!("OK {what}")).unwrap_or_else(|| panic!("no `OK {what}` reply in {:#?}", self.lines));
         l.rsplit("t_ms=").next().unwrap().parse().unwrap()
     }
 }
@@ -245,7 +277,14 @@ fn simulate(fw: &Firmware, ms: f64, cmds: &[(f64, &str)], fault: Option<(f64, us
     c.arg(&fw.elf)
         .args(["--ms", &ms.to_string(), "--duty-addr", &format!("{duty:x}"), "--busy-addr", &format!("{busy:x}")])
         .args(["--adc", &adc.join(",")])
-        .args(["--fs-kpa", &fw.fs_kpa.to_string(), "--supply-kpa", &SUPPLY_KPA.to_string(), "--tau-ms", &TAU_MS.to_string()]);
+        .args([
+            "--fs-kpa",
+            &fw.fs_kpa.to_string(),
+            "--supply-kpa",
+            &SUPPLY_KPA.to_string(),
+            "--tau-ms",
+            &TAU_MS.to_string(),
+        ]);
     for (t, text) in cmds {
         c.args(["--cmd", &format!("{t}:{text}")]);
     }
@@ -311,7 +350,8 @@ fn snake6_firmware_compiles_runs_and_is_safe() {
     // ramping over it; 172 + 50 kPa exceeds max_pressure, so it is clamped); backward
     // at the period after; then a sensor shorted low (0.2 V, 4 %) on channel 2.
     let fault_ms = 2603.0;
-    let r = simulate(&fw, 2760.0, &[(10.0, "f"), (600.0, "l 50"), (1100.0, "b"), (2700.0, "f")], Some((fault_ms, 2, 200)));
+    let r =
+        simulate(&fw, 2760.0, &[(10.0, "f"), (600.0, "l 50"), (1100.0, "b"), (2700.0, "f")], Some((fault_ms, 2, 200)));
     let t0 = r.ok_at("forward");
     let t_bias = r.ok_at("bias");
     let t_back = r.ok_at("backward");
@@ -347,7 +387,8 @@ fn snake6_firmware_compiles_runs_and_is_safe() {
     // 2. Quarter-period phase: over the first period path k+1 lags path k by 90°.
     let first: Vec<&(f64, Vec<f64>)> = tel.iter().filter(|(t, _)| *t >= t0 && *t < t0 + 1000.0).collect();
     assert_eq!(first.len(), 50);
-    let ph: Vec<f64> = (0..4).map(|k| phase(&first.iter().map(|(t, v)| ((t - t0) / 1000.0, v[k])).collect::<Vec<_>>(), 1.0)).collect();
+    let ph: Vec<f64> =
+        (0..4).map(|k| phase(&first.iter().map(|(t, v)| ((t - t0) / 1000.0, v[k])).collect::<Vec<_>>(), 1.0)).collect();
     for k in 0..3 {
         let lag = wrap(ph[k] - ph[k + 1]);
         assert!((lag + std::f64::consts::FRAC_PI_2).abs() < 1e-3, "path {} vs {}: {:.3} rad", k + 1, k + 2, lag);
@@ -579,10 +620,13 @@ fn arm2_stepper_firmware_follows_its_step_tables() {
     let mut counted: Vec<(f64, Vec<i64>)> = Vec::new();
     for l in out.lines() {
         let mut it = l.splitn(3, ' ');
-        let (kind, us, rest) = (it.next().unwrap_or(""), it.next().unwrap_or("0").parse::<f64>().unwrap_or(0.0), it.next().unwrap_or(""));
+        let (kind, us, rest) =
+            (it.next().unwrap_or(""), it.next().unwrap_or("0").parse::<f64>().unwrap_or(0.0), it.next().unwrap_or(""));
         match kind {
             "U" => r.lines.push((us, rest.to_string())),
-            "E" if rest.starts_with("counted ") => counted.push((us, rest[8..].split(',').map(|x| x.parse().unwrap()).collect())),
+            "E" if rest.starts_with("counted ") => {
+                counted.push((us, rest[8..].split(',').map(|x| x.parse().unwrap()).collect()))
+            }
             "E" => r.events.push((us, rest.to_string())),
             _ => {}
         }
@@ -629,7 +673,8 @@ fn arm2_stepper_firmware_follows_its_step_tables() {
     // cycle, checked line by line against the table.)
     // Pulses on the pins: while stopped, the counted positions equal the reported ones
     // and do not move; after home every cable is back at zero.
-    let stopped: Vec<&(f64, Vec<i64>)> = counted.iter().filter(|(us, _)| *us > (t_s + 20.0) * 1000.0 && *us < t_h * 1000.0).collect();
+    let stopped: Vec<&(f64, Vec<i64>)> =
+        counted.iter().filter(|(us, _)| *us > (t_s + 20.0) * 1000.0 && *us < t_h * 1000.0).collect();
     assert!(stopped.len() > 5 && stopped.windows(2).all(|w| w[0].1 == w[1].1), "motors moved while stopped");
     let held = tel.iter().find(|(t, _)| *t > t_s + 20.0 && *t < t_h).expect("telemetry while stopped");
     for c in 0..cables {
@@ -755,7 +800,11 @@ fn arm2_step_tables_are_the_ik_trajectory_with_immersed_cable_lengths() {
                 let (mut lo, mut hi) = (1e-12, alpha);
                 for _ in 0..200 {
                     let mid = 0.5 * (lo + hi);
-                    if mid / mid.sin() < target { lo = mid } else { hi = mid }
+                    if mid / mid.sin() < target {
+                        lo = mid
+                    } else {
+                        hi = mid
+                    }
                 }
                 let u = 0.5 * (lo + hi);
                 let rg = dy / u.sin();

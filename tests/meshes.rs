@@ -10,16 +10,16 @@ use parry3d::math::Vector;
 use parry3d::query::{Ray, RayCast};
 use parry3d::shape::TriMesh;
 use snakec_core::design::{Body, Side};
+use snakec_core::model::airpath::AirPathMap;
+use snakec_core::model::Instance;
 use snakec_geometry::bellows::ModuleGeometry;
 use snakec_geometry::booleans::Solid;
 use snakec_geometry::molds::{ArmGeometry, ChamberGeometry};
+use snakec_geometry::prelude::*;
 use snakec_geometry::stl::from_stl;
 use snakec_geometry::Mesh;
-use snakec_core::model::airpath::AirPathMap;
-use snakec_core::model::Instance;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use snakec_geometry::prelude::*;
 
 fn instance(design: &str) -> Instance {
     instance_with(design, &[])
@@ -37,10 +37,8 @@ fn instance_with(design: &str, sets: &[&str]) -> Instance {
 
 fn stls(dir: &Path) -> Vec<PathBuf> {
     let Ok(entries) = std::fs::read_dir(dir.join("meshes")) else { return Vec::new() };
-    let mut v: Vec<PathBuf> = entries
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "stl"))
-        .collect();
+    let mut v: Vec<PathBuf> =
+        entries.map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "stl")).collect();
     v.sort();
     v
 }
@@ -96,7 +94,10 @@ fn every_stl_is_sound_by_the_rust_check() {
             let sha = snakec_emit::manifest::sha256_hex(&bytes);
             assert!(txt.contains(&format!("triangles: {}\n", normals.len())), "{name}: summary triangle count");
             assert!(txt.contains(&sha), "{name}: summary hash");
-            assert!(dir.join("plots").join(format!("{}.svg", name.trim_end_matches(".stl"))).is_file(), "{name}: no preview");
+            assert!(
+                dir.join("plots").join(format!("{}.svg", name.trim_end_matches(".stl"))).is_file(),
+                "{name}: no preview"
+            );
         }
     }
 }
@@ -167,7 +168,12 @@ fn probe_windows(inst: &Instance) {
                 let t = tm.cast_local_ray(&ray, 100.0, false).expect("a ray from inside a channel hits a wall") as f64;
                 if row[c] == path + 1 {
                     // Through the window, across the chamber, to its outer wall.
-                    assert!(t > g.spine + 1.0, "{name}: no window from path {} into chamber {} (hit at {t:.2} mm)", path + 1, c + 1);
+                    assert!(
+                        t > g.spine + 1.0,
+                        "{name}: no window from path {} into chamber {} (hit at {t:.2} mm)",
+                        path + 1,
+                        c + 1
+                    );
                 } else {
                     assert!(t < g.spine, "{name}: path {} opens into chamber {} (hit at {t:.2} mm)", path + 1, c + 1);
                 }
@@ -253,13 +259,21 @@ fn spiral_mold_cavities_hold_exactly_the_part() {
     let tol = 5e-3;
     let rel = |a: f64, b: f64| (a - b).abs() / b;
     let incomplete = g.incomplete().volume();
-    assert!(rel(incomplete, g.incomplete_volume()) < tol, "part mesh {incomplete} vs closed form {}", g.incomplete_volume());
+    assert!(
+        rel(incomplete, g.incomplete_volume()) < tol,
+        "part mesh {incomplete} vs closed form {}",
+        g.incomplete_volume()
+    );
 
     // The clearance gaps around the keys are closed, so they hold no silicone.
     let m = g.chamber_mold();
     let filled = Solid::union_all(vec![m.half_a, m.half_b, m.core, m.gaps]);
     let void = m.block.difference(&filled).volume() - m.sprues.volume();
-    assert!(rel(void, g.incomplete_volume()) < tol, "chamber mold cavity {void:.1} mm³ vs part {:.1} mm³", g.incomplete_volume());
+    assert!(
+        rel(void, g.incomplete_volume()) < tol,
+        "chamber mold cavity {void:.1} mm³ vs part {:.1} mm³",
+        g.incomplete_volume()
+    );
 
     let m = g.encapsulation_mold();
     let filled = Solid::union_all(vec![m.half_a, m.half_b, m.core, m.gaps, g.incomplete()]);
@@ -336,7 +350,8 @@ fn scales_are_counted_and_spaced_as_designed() {
 /// Builds snake6 (or another design) with overrides; returns stderr and the STL names.
 fn build_with(design: &str, args: &[&str]) -> (String, Vec<String>) {
     let out = common::scratch("meshes-bad");
-    let o = snakec().arg("build").arg(format!("designs/{design}.toml")).args(args).arg("-o").arg(&out).output().unwrap();
+    let o =
+        snakec().arg("build").arg(format!("designs/{design}.toml")).args(args).arg("-o").arg(&out).output().unwrap();
     let err = String::from_utf8_lossy(&o.stderr).to_string();
     assert_eq!(o.status.code(), Some(0), "a printability problem must not stop the build: {err}");
     assert!(out.join("airpaths.json").is_file() || design != "snake6", "the other artifacts are still written");
@@ -346,7 +361,8 @@ fn build_with(design: &str, args: &[&str]) -> (String, Vec<String>) {
 
 #[test]
 fn walls_too_thin_to_print_get_a_diagnostic_not_a_mesh() {
-    let modules = |names: &[String]| names.iter().filter(|n| n.starts_with("module-") || n.starts_with("endcap-head")).count();
+    let modules =
+        |names: &[String]| names.iter().filter(|n| n.starts_with("module-") || n.starts_with("endcap-head")).count();
     let (e, names) = build_with("snake6", &["--set", "planar.wall_thickness=\"0.6 mm\""]);
     assert!(e.contains("warning[E0027]") && e.contains("the module wall would be 0.60 mm"), "{e}");
     assert!(e.contains("the module bodies will not be meshed"), "{e}");
@@ -394,7 +410,11 @@ fn meshes_are_deterministic() {
             let mut names: Vec<_> = std::fs::read_dir(a.join(sub)).unwrap().map(|e| e.unwrap().file_name()).collect();
             names.sort();
             for n in names {
-                assert_eq!(std::fs::read(a.join(sub).join(&n)).unwrap(), std::fs::read(b.join(sub).join(&n)).unwrap(), "{d}/{sub}/{n:?}");
+                assert_eq!(
+                    std::fs::read(a.join(sub).join(&n)).unwrap(),
+                    std::fs::read(b.join(sub).join(&n)).unwrap(),
+                    "{d}/{sub}/{n:?}"
+                );
             }
         }
     }
@@ -403,14 +423,16 @@ fn meshes_are_deterministic() {
 #[test]
 fn manifest_counts_the_parts_of_the_whole_robot() {
     let dir = build(&root().join("designs/spiral6.toml"), "meshes-manifest");
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
     let cast = m["parts"]["cast"].as_array().unwrap();
     // Six sections of three chambers, each cast once and closed once.
     let chambers = cast.iter().find(|c| c["mold"] == "mold-chamber").unwrap();
     assert_eq!(chambers["count"], 18);
     assert_eq!(m["parts"]["total_printed"], 6);
     let dir = build(&root().join("designs/snake6.toml"), "meshes-manifest6");
-    let m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
     let printed = m["parts"]["printed"].as_array().unwrap();
     // 6 modules of 4 types (1st, 2nd, 3rd, 4th, 1st, 2nd): two each of the first two.
     let count = |f: &str| printed.iter().find(|p| p["file"] == f).unwrap()["count"].as_u64().unwrap();
@@ -452,7 +474,8 @@ fn spiral_molds_part_on_a_plane_with_keys_and_open_sprues() {
         let below = Solid::cuboid([blo[0] - 1.0, blo[1] - 1.0, blo[2] - 1.0], [top[0] + 1.0, top[1] + 1.0, -0.01]);
         let leak = void.intersection(&below).volume();
         assert!(leak.abs() < 1e-3, "{name}: {leak} mm³ of cavity below the part");
-        let slab = Solid::cuboid([blo[0] - 1.0, blo[1] - 1.0, top[2] - 1.0], [top[0] + 1.0, top[1] + 1.0, top[2] + 1.0]);
+        let slab =
+            Solid::cuboid([blo[0] - 1.0, blo[1] - 1.0, top[2] - 1.0], [top[0] + 1.0, top[1] + 1.0, top[2] + 1.0]);
         let openings = void.intersection(&slab).mesh().components().iter().filter(|c| c.volume().abs() > 1e-3).count();
         // The core print (chamber mold) or port pin (encapsulation) fills its own hole.
         assert_eq!(openings, 3, "{name}: {openings} openings at the top, want a pour hole and two vents");
@@ -485,7 +508,9 @@ fn mold_keys_slot_in_with_the_fit_clearance() {
         // Rods and wall keys in the sole plate, shifted across (x) only: they stand in
         // blind holes, and z is the direction they slot in.
         let plate = g.sole_plate();
-        let shift = |s: &Solid, d: f64| [d, -d].iter().all(|&t| s.translate(t, 0.0, 0.0).intersection(&plate).volume().abs() < 1e-4);
+        let shift = |s: &Solid, d: f64| {
+            [d, -d].iter().all(|&t| s.translate(t, 0.0, 0.0).intersection(&plate).volume().abs() < 1e-4)
+        };
         let wall = g.walls().remove(0);
         for (what, piece) in [("rods", Solid::union_all(g.rods())), ("wall key", wall)] {
             assert!(shift(&piece, 0.9 * c), "arm {what} bind in the sole plate within {c} mm");
@@ -494,7 +519,8 @@ fn mold_keys_slot_in_with_the_fit_clearance() {
         // The rods through the endcaps' locating holes.
         let caps = Solid::union_all(vec![g.endcap_base(), g.endcap_tip()]);
         let rods = Solid::union_all(g.rods());
-        let through = |d: f64| [d, -d].iter().all(|&t| rods.translate(t, 0.0, 0.0).intersection(&caps).volume().abs() < 1e-4);
+        let through =
+            |d: f64| [d, -d].iter().all(|&t| rods.translate(t, 0.0, 0.0).intersection(&caps).volume().abs() < 1e-4);
         assert!(through(0.9 * c) && !through(c + 0.05), "arm rods and endcap holes: clearance is not {c} mm");
     }
 }
@@ -593,7 +619,11 @@ fn designs_near_the_examples_mesh_soundly_or_leave_parts_out() {
                 .iter()
                 .map(|(f, vals)| {
                     let v = rng.pick(vals);
-                    if v.starts_with('"') || v.parse::<i64>().is_ok() { format!("{f}={v}") } else { format!("{f}=\"{v}\"") }
+                    if v.starts_with('"') || v.parse::<i64>().is_ok() {
+                        format!("{f}={v}")
+                    } else {
+                        format!("{f}=\"{v}\"")
+                    }
                 })
                 .collect();
             let mut sets: Vec<String> = sets;
@@ -618,7 +648,11 @@ fn designs_near_the_examples_mesh_soundly_or_leave_parts_out() {
             let problems = snakec_core::dims::printability::problems(&inst.design);
             // Every problem is reported as a warning with its code.
             for p in &problems {
-                assert!(diags.iter().any(|d| d.code == p.code && !d.is_error()), "{design} {sets:?}: {} unreported", p.message);
+                assert!(
+                    diags.iter().any(|d| d.code == p.code && !d.is_error()),
+                    "{design} {sets:?}: {} unreported",
+                    p.message
+                );
             }
             if !problems.is_empty() {
                 spoiled += 1;
@@ -651,7 +685,10 @@ fn designs_near_the_examples_mesh_soundly_or_leave_parts_out() {
     }
     eprintln!("built {built} ({spoiled} with parts left out), rejected {rejected}");
     // The sweep must exercise every outcome.
-    assert!(built - spoiled >= 15 && spoiled >= 10 && rejected >= 3, "built {built}, spoiled {spoiled}, rejected {rejected}");
+    assert!(
+        built - spoiled >= 15 && spoiled >= 10 && rejected >= 3,
+        "built {built}, spoiled {spoiled}, rejected {rejected}"
+    );
 }
 
 #[test]

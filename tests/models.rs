@@ -85,10 +85,14 @@ fn central_axis_properties_p5_1_to_p5_3_hold() {
         let f = &sh.frame;
         assert!((f.g_x.dot(&f.g_y)).abs() < 1e-12 && (f.g_x.cross(&f.g_y) - f.g_z).norm() < 1e-12);
         // Every section start is equally far from the axis (the circle of eq 5.21).
-        let d: Vec<f64> = sh.frames.iter().map(|t| {
-            let x = f.from_base.transform_point(&snakec_core::model::pcc::translation(t).into());
-            x.y.hypot(x.z)
-        }).collect();
+        let d: Vec<f64> = sh
+            .frames
+            .iter()
+            .map(|t| {
+                let x = f.from_base.transform_point(&snakec_core::model::pcc::translation(t).into());
+                x.y.hypot(x.z)
+            })
+            .collect();
         for x in &d {
             assert!((x - d[0]).abs() < 1e-12, "{d:?}");
         }
@@ -171,10 +175,22 @@ fn webster_jones(kappa: f64, phi: f64, s: f64) -> Matrix4<f64> {
     let (cp, sp) = (phi.cos(), phi.sin());
     let (ck, sk) = ((kappa * s).cos(), (kappa * s).sin());
     Matrix4::new(
-        cp * cp * (ck - 1.0) + 1.0, sp * cp * (ck - 1.0), cp * sk, cp * (1.0 - ck) / kappa,
-        sp * cp * (ck - 1.0), cp * cp * (1.0 - ck) + ck, sp * sk, sp * (1.0 - ck) / kappa,
-        -cp * sk, -sp * sk, ck, sk / kappa,
-        0.0, 0.0, 0.0, 1.0,
+        cp * cp * (ck - 1.0) + 1.0,
+        sp * cp * (ck - 1.0),
+        cp * sk,
+        cp * (1.0 - ck) / kappa,
+        sp * cp * (ck - 1.0),
+        cp * cp * (1.0 - ck) + ck,
+        sp * sk,
+        sp * (1.0 - ck) / kappa,
+        -cp * sk,
+        -sp * sk,
+        ck,
+        sk / kappa,
+        0.0,
+        0.0,
+        0.0,
+        1.0,
     )
 }
 
@@ -285,8 +301,15 @@ fn ik_tracks_circles_and_lines_with_cable_timelines() {
     let a = inst.unwrap().arm.unwrap();
     let t = a.tracking.unwrap();
     assert!(t.start_reached && t.max_error < 1e-3, "circle error {}", t.max_error);
-    assert!(t.samples.iter().all(|s| s.cables.as_ref().is_some_and(|c| c.statics.len() == 2 && c.baseline[0].len() == 3)));
-    let line = ["arm.trajectory.kind=\"line\"", "arm.trajectory.start=[\"20 mm\", \"0 mm\", \"200 mm\"]", "arm.trajectory.end=[\"-20 mm\", \"10 mm\", \"195 mm\"]"];
+    assert!(t
+        .samples
+        .iter()
+        .all(|s| s.cables.as_ref().is_some_and(|c| c.statics.len() == 2 && c.baseline[0].len() == 3)));
+    let line = [
+        "arm.trajectory.kind=\"line\"",
+        "arm.trajectory.start=[\"20 mm\", \"0 mm\", \"200 mm\"]",
+        "arm.trajectory.end=[\"-20 mm\", \"10 mm\", \"195 mm\"]",
+    ];
     let (inst, codes) = load("designs/arm2.toml", &line);
     let inst = inst.unwrap_or_else(|| panic!("{codes:?}"));
     let t = inst.arm.unwrap().tracking.unwrap();
@@ -361,7 +384,14 @@ fn ra_ca_oa_directions_match_section_3_2_3() {
     assert_eq!(predict(Arrangement::Oa), Travel::Neither);
     // Largest skin friction at 90° for RA and at 180° for CA (Fig 3.9A-B), over 0..180°
     // (μ^s is mirror-symmetric).
-    let argmax = |a| (0..=36).max_by(|&i, &j| friction::skin_mu(&s, a, deg(5.0 * i as f64)).total_cmp(&friction::skin_mu(&s, a, deg(5.0 * j as f64)))).unwrap() * 5;
+    let argmax = |a| {
+        (0..=36)
+            .max_by(|&i, &j| {
+                friction::skin_mu(&s, a, deg(5.0 * i as f64)).total_cmp(&friction::skin_mu(&s, a, deg(5.0 * j as f64)))
+            })
+            .unwrap()
+            * 5
+    };
     assert_eq!(argmax(Arrangement::Ra), 90);
     assert_eq!(argmax(Arrangement::Ca), 180);
     // The anisotropies of eq 3.13-3.14 (our reading) exceed one, as the text wants.
@@ -398,7 +428,8 @@ fn canvas_average_is_eq_3_12() {
 fn model_json_holds_the_predictions() {
     for (d, keys) in [("spiral6", vec!["spiral"]), ("arm2", vec!["arm"]), ("snake6", vec!["skin"])] {
         let out = common::build(&common::root().join(format!("designs/{d}.toml")), &format!("models-{d}"));
-        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
+        let v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("model.json")).unwrap()).unwrap();
         for k in keys {
             assert!(v.get(k).is_some(), "{d}: model.json has no {k}");
         }

@@ -8,7 +8,17 @@ use snakec_core::model::navigation::{Action, NavConfig, NavEnv};
 use snakec_core::model::serpentine::{no_slip_speed, simulate, CurvatureWave, Params, Serpentine, Summary};
 
 fn params(mu: (f64, f64, f64), inertia: Inertia) -> Params {
-    Params { length: 1.0, period: 1.0, mu_f: mu.0, mu_b: mu.1, mu_t: mu.2, gravity: 9.81, inertia, law: FrictionLaw::Hu, delta_rel: 1e-3 }
+    Params {
+        length: 1.0,
+        period: 1.0,
+        mu_f: mu.0,
+        mu_b: mu.1,
+        mu_t: mu.2,
+        gravity: 9.81,
+        inertia,
+        law: FrictionLaw::Hu,
+        delta_rel: 1e-3,
+    }
 }
 
 fn wave_run(eps: f64, k: f64, p: Params, n: usize, steps: usize, periods: usize) -> Summary {
@@ -45,7 +55,9 @@ fn displacement_per_period_converges_in_body_points() {
 fn displacement_per_period_converges_in_time_step() {
     // Quasi-static: RK4 (fourth order for the smooth wave); full: BDF2 (second order).
     // Coarse steps for RK4, whose error is otherwise below the Newton tolerance.
-    for (inertia, factor, steps) in [(Inertia::QuasiStatic, 4.0, [8, 16, 32, 64]), (Inertia::Full, 3.0, [50, 100, 200, 400])] {
+    for (inertia, factor, steps) in
+        [(Inertia::QuasiStatic, 4.0, [8, 16, 32, 64]), (Inertia::Full, 3.0, [50, 100, 200, 400])]
+    {
         let d: Vec<[f64; 2]> = steps.iter().map(|&s| displacement(inertia, 64, s)).collect();
         let e: Vec<f64> = d.windows(2).map(|w| dist(w[0], w[1])).collect();
         eprintln!("{inertia:?}: successive changes {e:?}");
@@ -71,7 +83,9 @@ fn no_lateral_slip_limit_matches_the_closed_form() {
         let v0 = no_slip_speed(eps, k, 1.0, 1.0);
         let errs: Vec<f64> = [10.0, 100.0, 1000.0]
             .iter()
-            .map(|&mt| (wave_run(eps, k, params((1.0, 1.0, mt), Inertia::QuasiStatic), 96, 200, 4).speed - v0).abs() / v0)
+            .map(|&mt| {
+                (wave_run(eps, k, params((1.0, 1.0, mt), Inertia::QuasiStatic), 96, 200, 4).speed - v0).abs() / v0
+            })
             .collect();
         assert!(errs[1] < errs[0] && errs[2] < errs[1], "ε={eps} k={k}: relative errors {errs:?}");
         assert!(errs[2] < 0.01, "ε={eps} k={k}: μt/μf = 1000 is {:.2}% off {v0}", 100.0 * errs[2]);
@@ -184,7 +198,10 @@ fn bias_on_paths_2_and_4_turns_opposite_ways_and_more_with_more_bias() {
             assert!(two[i] * four[i] < 0.0, "c = {c}: path 2 turns {} and path 4 {} rad/period", two[i], four[i]);
         }
         for w in [&two, &four] {
-            assert!(w[0].abs() < w[1].abs() && w[1].abs() < w[2].abs(), "c = {c}: turning rates {w:?} do not grow with bias");
+            assert!(
+                w[0].abs() < w[1].abs() && w[1].abs() < w[2].abs(),
+                "c = {c}: turning rates {w:?} do not grow with bias"
+            );
         }
     }
 }
@@ -212,7 +229,8 @@ fn reversibility(env: &mut NavEnv, a: Action, with_heading: bool) -> f64 {
     env.step(a.back_step());
     let sb = env.pose();
     let w = if with_heading { 1.0 } else { 0.0 };
-    let d = |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + w * (a[2] - b[2]).powi(2)).sqrt();
+    let d =
+        |a: [f64; 3], b: [f64; 3]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + w * (a[2] - b[2]).powi(2)).sqrt();
     d(sb, s0) / d(s1, s0)
 }
 
@@ -241,7 +259,11 @@ fn back_step_map_is_approximately_reversible() {
 fn pressures_are_continuous_across_periods() {
     let mut env = nav(Inertia::QuasiStatic);
     env.reset([1.0, 0.0]);
-    let actions = [Action { b1: 100e3, b2: -50e3, c: 1.0 }, Action { b1: -200e3, b2: 276e3, c: -1.0 }, Action { b1: 0.0, b2: 0.0, c: 1.0 }];
+    let actions = [
+        Action { b1: 100e3, b2: -50e3, c: 1.0 },
+        Action { b1: -200e3, b2: 276e3, c: -1.0 },
+        Action { b1: 0.0, b2: 0.0, c: 1.0 },
+    ];
     for a in actions {
         let t = env.time();
         let before = env.sim.curvature.pressures(t).0;
@@ -296,7 +318,8 @@ fn matches_an_independent_implementation_of_the_same_model() {
     // Hu & Shelley's COM equations with scipy's RK23 and unregularised friction. These
     // speeds (L/T, COM displacement over periods 2-6 from rest, ε = 7, k = 1) were
     // produced by bench/kinematic_snake_check.py in its own venv.
-    let reference = [(0.1, (1.0, 1.5, 2.0), 0.15943), (1.0, (1.0, 1.5, 2.0), 0.15538), (0.1, (1.0, 1.0, 10.0), 0.52039)];
+    let reference =
+        [(0.1, (1.0, 1.5, 2.0), 0.15943), (1.0, (1.0, 1.5, 2.0), 0.15538), (0.1, (1.0, 1.0, 10.0), 0.52039)];
     for (fr, mu, v_ref) in reference {
         let mut p = params(mu, Inertia::Full);
         p.gravity = 1.0 / fr;

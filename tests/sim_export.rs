@@ -31,11 +31,8 @@ fn build_with(name: &str, tag: &str, sets: &[&str]) -> PathBuf {
 }
 
 fn validator(py: &Path, args: &[&str]) -> Value {
-    let o = Command::new(py)
-        .arg(root().join("tests/validators/sim_checks.py"))
-        .args(args)
-        .output()
-        .expect("run validator");
+    let o =
+        Command::new(py).arg(root().join("tests/validators/sim_checks.py")).args(args).output().expect("run validator");
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "validator {args:?} failed: {}{}", String::from_utf8_lossy(&o.stderr), stdout);
     serde_json::from_str(stdout.lines().last().unwrap_or("null")).expect("validator JSON")
@@ -153,12 +150,17 @@ fn snake6_travels_as_the_serpentine_model_predicts_and_reverses() {
         // serpentine model under that law must come closer to MuJoCo's speed than
         // under eq 4.7 (snake6 lag: 1.1× against 2.3×).
         let (mj, hu) = (towards_head / 10.0, forward_speed(&model["serpentine"]));
-        let md = forward_speed(&simulate_json(&[&set, "simulation.friction_law=\"max-dissipation\""], &format!("{tag}-md")));
+        let md =
+            forward_speed(&simulate_json(&[&set, "simulation.friction_law=\"max-dissipation\""], &format!("{tag}-md")));
         eprintln!(
             "snake6 {phase}: wave {prop}; towards the head MuJoCo {mj:.4} m/s, serpentine model {hu:.4} m/s (eq 4.7), {md:.4} m/s (max dissipation)"
         );
         assert!((mj / md).ln().abs() < (mj / hu).ln().abs(), "{phase}: MuJoCo {mj}, eq 4.7 {hu}, max dissipation {md}");
-        assert!(serp * expected > 0.5, "{phase}: the serpentine model does not move {} the head", if expected > 0.0 { "towards" } else { "away from" });
+        assert!(
+            serp * expected > 0.5,
+            "{phase}: the serpentine model does not move {} the head",
+            if expected > 0.0 { "towards" } else { "away from" }
+        );
         assert!(
             towards_head * expected > 0.02,
             "{phase}: wave {prop}, expected motion {} the head, got {towards_head} m",
@@ -201,7 +203,9 @@ fn snake6_skin_arrangement_sets_the_direction_in_every_model() {
             let Some(py) = validator_python() else { return };
             let v = validator(&py, &["travel", &out.to_string_lossy()]);
             let towards_head = v["towards_head"].as_f64().unwrap();
-            eprintln!("snake6 {arr}: MuJoCo travelled {towards_head:.3} m towards the head; serpentine cos = {serp:.3}");
+            eprintln!(
+                "snake6 {arr}: MuJoCo travelled {towards_head:.3} m towards the head; serpentine cos = {serp:.3}"
+            );
             assert!(towards_head * sign > 0.02, "{arr}: MuJoCo moved {towards_head} m towards the head");
         }
     }
@@ -266,7 +270,18 @@ fn spiral_static_shape_matches_pcc() {
     let out = build_with("spiral6", "sim-spiral-pcc", &["spiral.section_length=\"40 mm\"", "waveform.bend=\"60 deg\""]);
     let v = validator(
         &py,
-        &["spiral", &out.to_string_lossy(), "--bend", &(PI / 3.0).to_string(), "--length", "0.04", "--twist", &(2.0 * PI / 3.0).to_string(), "--sections", "6"],
+        &[
+            "spiral",
+            &out.to_string_lossy(),
+            "--bend",
+            &(PI / 3.0).to_string(),
+            "--length",
+            "0.04",
+            "--twist",
+            &(2.0 * PI / 3.0).to_string(),
+            "--sections",
+            "6",
+        ],
     );
     let got: Vec<f64> = v["mujoco"].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
     let want = v["pcc"][0].as_f64().unwrap();

@@ -8,15 +8,14 @@ use common::{scratch, snakec};
 fn simulate(design: &str, extra: &[&str], name: &str) -> (String, serde_json::Value) {
     let dir = scratch(name);
     let csv = dir.join("traj.csv");
-    let out = snakec()
-        .args(["simulate", design, "--periods", "4", "-o"])
-        .arg(&csv)
-        .args(extra)
-        .output()
-        .expect("run snakec");
+    let out =
+        snakec().args(["simulate", design, "--periods", "4", "-o"]).arg(&csv).args(extra).output().expect("run snakec");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let svg = std::fs::read_to_string(csv.with_extension("svg")).expect("svg written");
-    assert!(svg.starts_with("<svg") && (svg.contains("polyline") || svg.contains("<path")), "{name}: no curve in the SVG");
+    assert!(
+        svg.starts_with("<svg") && (svg.contains("polyline") || svg.contains("<path")),
+        "{name}: no curve in the SVG"
+    );
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(csv.with_extension("json")).expect("json")).expect("valid json");
     (std::fs::read_to_string(&csv).expect("csv written"), json)
@@ -98,18 +97,30 @@ fn arm_simulation_tracks_its_trajectory_lap_after_lap() {
     for row in &rows {
         let t = section(row[8], row[9]) * section(row[10], row[11]);
         let tip = Vector3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)]);
-        assert!((tip - Vector3::new(row[4], row[5], row[6])).norm() < 1e-8, "t = {}: tip column is not the FK of the bends", row[0]);
-        assert!(((row[1].hypot(row[2]) - 0.03).abs() < 1e-9) && (row[3] - 0.2).abs() < 1e-9, "t = {}: target off the circle", row[0]);
+        assert!(
+            (tip - Vector3::new(row[4], row[5], row[6])).norm() < 1e-8,
+            "t = {}: tip column is not the FK of the bends",
+            row[0]
+        );
+        assert!(
+            ((row[1].hypot(row[2]) - 0.03).abs() < 1e-9) && (row[3] - 0.2).abs() < 1e-9,
+            "t = {}: target off the circle",
+            row[0]
+        );
         assert!(row[7] < 1e-4, "t = {}: error {} m", row[0], row[7]);
         assert!(row[12..].iter().all(|c| *c > 0.05 && *c < 0.25), "t = {}: cable lengths {:?}", row[0], &row[12..]);
     }
     // The lap closes, so the laps repeat: the arm is in the same pose one period later.
     for i in 0..99 {
         let (a, b) = (&rows[i], &rows[i + 99]);
-        let same = (8..12).step_by(2).all(|k| (a[k] * a[k + 1].cos() - b[k] * b[k + 1].cos()).abs() < 1e-6 && (a[k] * a[k + 1].sin() - b[k] * b[k + 1].sin()).abs() < 1e-6);
+        let same = (8..12).step_by(2).all(|k| {
+            (a[k] * a[k + 1].cos() - b[k] * b[k + 1].cos()).abs() < 1e-6
+                && (a[k] * a[k + 1].sin() - b[k] * b[k + 1].sin()).abs() < 1e-6
+        });
         assert!(same, "t = {} and {}: different poses", a[0], b[0]);
     }
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(csv_path.with_extension("json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(csv_path.with_extension("json")).unwrap()).unwrap();
     assert_eq!(json["periods"], 3);
     assert!(std::fs::read_to_string(csv_path.with_extension("svg")).unwrap().contains("polyline"));
 }
@@ -148,7 +159,8 @@ fn steering_bias_through_the_routing_table() {
                 format!("waveform.bias=\"{bias}\""),
             ];
             let args: Vec<&str> = sets.iter().map(String::as_str).collect();
-            let (_, json) = simulate("designs/snake6.toml", &args, &format!("sim-steer-{steer}-{}", bias.replace(' ', "")));
+            let (_, json) =
+                simulate("designs/snake6.toml", &args, &format!("sim-steer-{steer}-{}", bias.replace(' ', "")));
             pair.push(json["turning_rate_rad_per_s"].as_f64().unwrap());
         }
         assert!(pair[0] * pair[1] < 0.0, "bias {bias}: left {} right {}", pair[0], pair[1]);
@@ -160,7 +172,11 @@ fn steering_bias_through_the_routing_table() {
 #[test]
 fn unreasonable_run_lengths_are_usage_errors() {
     for periods in ["0", "1000000"] {
-        let out = snakec().args(["simulate", "designs/snake6.toml", "--periods", periods, "-o"]).arg(scratch("sim-bad").join("t.csv")).output().unwrap();
+        let out = snakec()
+            .args(["simulate", "designs/snake6.toml", "--periods", periods, "-o"])
+            .arg(scratch("sim-bad").join("t.csv"))
+            .output()
+            .unwrap();
         assert_eq!(out.status.code(), Some(2), "--periods {periods}");
         assert!(String::from_utf8_lossy(&out.stderr).contains("periods"));
     }
@@ -180,7 +196,8 @@ fn spiral6_moves_along_the_pipe_at_the_speed_of_eq_5_27() {
     use nalgebra::{Rotation3, Vector3};
     use std::f64::consts::{FRAC_PI_2, PI, TAU};
     let (l, bend, twist, r, period) = (0.065, FRAC_PI_2, 2.0 * PI / 3.0, 0.010, 6.0);
-    let rot = Rotation3::from_axis_angle(&Vector3::z_axis(), bend) * Rotation3::from_axis_angle(&Vector3::x_axis(), twist);
+    let rot =
+        Rotation3::from_axis_angle(&Vector3::z_axis(), bend) * Rotation3::from_axis_angle(&Vector3::x_axis(), twist);
     let k = bend / l;
     let chord = Vector3::new(bend.sin() / k, (1.0 - bend.cos()) / k, 0.0);
     let mut axis = rot.axis().expect("a rotation").into_inner();
@@ -201,7 +218,10 @@ fn spiral6_moves_along_the_pipe_at_the_speed_of_eq_5_27() {
     // Along the pipe (x), never across it, heading along the axis.
     assert!(rows.iter().all(|row| row[2] == 0.0 && row[3] == 0.0));
     let speed = last[1] / last[0];
-    eprintln!("spiral6: {speed:.6} m/s along the pipe; eq 5.27 gives {v:.6} m/s (theta = {:.3} deg)", theta.to_degrees());
+    eprintln!(
+        "spiral6: {speed:.6} m/s along the pipe; eq 5.27 gives {v:.6} m/s (theta = {:.3} deg)",
+        theta.to_degrees()
+    );
     assert!((speed - v).abs() < 1e-6 * v.abs(), "speed {speed} vs eq 5.27 {v}");
     assert!((json["travel_angle_deg"].as_f64().unwrap() - theta.to_degrees()).abs() < 1e-4);
     // The rotation about the axis: the across-axis part of the contact speed over the

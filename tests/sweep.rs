@@ -13,12 +13,22 @@ fn sweep(dir: &Path, name: &str, args: &[&str]) -> String {
     std::fs::read_to_string(out).unwrap()
 }
 
-const GRID: [&str; 5] = ["designs/spiral6.toml", "--vary", "waveform.bend=10deg..150deg:7deg", "--vary", "spiral.twist=20deg..180deg:13deg"];
+const GRID: [&str; 5] = [
+    "designs/spiral6.toml",
+    "--vary",
+    "waveform.bend=10deg..150deg:7deg",
+    "--vary",
+    "spiral.twist=20deg..180deg:13deg",
+];
 
 #[test]
 fn header_and_values_are_si() {
     let d = scratch("sweep-si");
-    let csv = sweep(&d, "a.csv", &["designs/spiral6.toml", "--vary", "waveform.bend=30deg..90deg:30deg", "--metric", "encapsulating_radius"]);
+    let csv = sweep(
+        &d,
+        "a.csv",
+        &["designs/spiral6.toml", "--vary", "waveform.bend=30deg..90deg:30deg", "--metric", "encapsulating_radius"],
+    );
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[0], "waveform.bend,encapsulating_radius");
     assert_eq!(lines.len(), 4);
@@ -39,7 +49,17 @@ fn rows_do_not_depend_on_threads_or_validation_path() {
     assert_eq!(one, full, "the fast path must give exactly what re-validating every point gives");
     assert_eq!(one.lines().count(), 1 + 21 * 13);
     // The arm's setters too, including a pose entry.
-    let arm = ["designs/arm2.toml", "--vary", "arm.cable_offset=5mm..12mm:1mm", "--vary", "poses.3.direction.1=0deg..300deg:60deg", "--metric", "tip_x", "--metric", "cable_contraction"];
+    let arm = [
+        "designs/arm2.toml",
+        "--vary",
+        "arm.cable_offset=5mm..12mm:1mm",
+        "--vary",
+        "poses.3.direction.1=0deg..300deg:60deg",
+        "--metric",
+        "tip_x",
+        "--metric",
+        "cable_contraction",
+    ];
     let fast = sweep(&d, "af.csv", &arm);
     let full = sweep(&d, "al.csv", &[&arm[..], &["--full-validation"]].concat());
     assert_eq!(fast, full);
@@ -60,7 +80,8 @@ fn shards_concatenate_to_the_whole_sweep() {
 fn invalid_points_leave_empty_cells() {
     let d = scratch("sweep-invalid");
     // A bend of 0 is outside (0°, 360°].
-    let csv = sweep(&d, "a.csv", &["designs/spiral6.toml", "--vary", "waveform.bend=0deg..20deg:10deg", "--metric", "pitch"]);
+    let csv =
+        sweep(&d, "a.csv", &["designs/spiral6.toml", "--vary", "waveform.bend=0deg..20deg:10deg", "--metric", "pitch"]);
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[1], "0.0,");
     assert!(!lines[2].ends_with(','));
@@ -77,9 +98,29 @@ fn slow_path_covers_structural_fields() {
 #[test]
 fn arm_and_skin_metrics() {
     let d = scratch("sweep-arm");
-    let csv = sweep(&d, "a.csv", &["designs/arm2.toml", "--vary", "arm.k_c=1e3N/m^2..1e5N/m^2:4.95e4N/m^2", "--vary", "poses.1.bend.0=10deg..40deg:30deg", "--metric", "cable_contraction", "--metric", "cable_contraction_baseline", "--metric", "tip_z"]);
+    let csv = sweep(
+        &d,
+        "a.csv",
+        &[
+            "designs/arm2.toml",
+            "--vary",
+            "arm.k_c=1e3N/m^2..1e5N/m^2:4.95e4N/m^2",
+            "--vary",
+            "poses.1.bend.0=10deg..40deg:30deg",
+            "--metric",
+            "cable_contraction",
+            "--metric",
+            "cable_contraction_baseline",
+            "--metric",
+            "tip_z",
+        ],
+    );
     assert!(csv.starts_with("arm.k_c,poses.1.bend.0,cable_contraction,cable_contraction_baseline,tip_z\n"), "{csv}");
-    let csv = sweep(&d, "b.csv", &["designs/snake6.toml", "--vary", "skin.opening_angle=20deg..40deg:10deg", "--metric", "skin_anisotropy"]);
+    let csv = sweep(
+        &d,
+        "b.csv",
+        &["designs/snake6.toml", "--vary", "skin.opening_angle=20deg..40deg:10deg", "--metric", "skin_anisotropy"],
+    );
     assert_eq!(csv.lines().count(), 4);
 }
 
@@ -90,7 +131,13 @@ fn usage_errors_exit_2() {
         vec!["designs/spiral6.toml", "--vary", "waveform.bend=10..20:5"],
         vec!["designs/spiral6.toml", "--vary", "waveform.bend=10deg..20deg:5deg", "--metric", "tip_x"],
         vec!["designs/spiral6.toml", "--vary", "waveform.bend=10deg..20deg:5deg", "--shard", "3/2"],
-        vec!["designs/spiral6.toml", "--vary", "waveform.bend=1deg..90deg:1e-12deg", "--vary", "spiral.twist=1deg..90deg:1e-9deg"],
+        vec![
+            "designs/spiral6.toml",
+            "--vary",
+            "waveform.bend=1deg..90deg:1e-12deg",
+            "--vary",
+            "spiral.twist=1deg..90deg:1e-9deg",
+        ],
         vec!["designs/spiral6.toml", "--vary", "spiral.sections=1..5:0.5"],
         vec!["designs/spiral6.toml", "--vary", "arm.k_c=1N/m^2..3N/m^2:1N/m^2"],
     ] {
@@ -127,7 +174,11 @@ fn plots_for_one_and_two_fields() {
 fn bare_field_names_resolve_as_in_the_design_brief() {
     // DESIGN.md's first contact: `--vary bend=... --vary twist=...`.
     let d = scratch("sweep-bare");
-    let csv = sweep(&d, "a.csv", &["designs/spiral6.toml", "--vary", "bend=0deg..150deg:50deg", "--vary", "twist=0deg..180deg:90deg"]);
+    let csv = sweep(
+        &d,
+        "a.csv",
+        &["designs/spiral6.toml", "--vary", "bend=0deg..150deg:50deg", "--vary", "twist=0deg..180deg:90deg"],
+    );
     assert!(csv.starts_with("waveform.bend,spiral.twist,"), "{csv}");
     assert_eq!(csv.lines().count(), 1 + 4 * 3);
 }

@@ -19,7 +19,11 @@ fn pneumatic_designs_get_firmware_and_a_waveform_plot() {
     for (design, channels) in [("snake6", 4), ("spiral6", 3)] {
         let arts = compile(design);
         let find = |p: &str| arts.iter().find(|a| a.path == p).unwrap_or_else(|| panic!("{design}: no {p}"));
-        for f in [format!("firmware/{design}/{design}.ino"), format!("firmware/{design}/waveform.h"), format!("firmware/{design}/config.h")] {
+        for f in [
+            format!("firmware/{design}/{design}.ino"),
+            format!("firmware/{design}/waveform.h"),
+            format!("firmware/{design}/config.h"),
+        ] {
             find(&f);
         }
         let svg = String::from_utf8(find("plots/waveforms.svg").bytes.clone()).unwrap();
@@ -37,7 +41,9 @@ fn pneumatic_designs_get_firmware_and_a_waveform_plot() {
 #[test]
 fn the_arm_gets_stepper_firmware_and_a_cable_plot() {
     let arts = compile("arm2");
-    let text = |p: &str| String::from_utf8(arts.iter().find(|a| a.path == p).unwrap_or_else(|| panic!("no {p}")).bytes.clone()).unwrap();
+    let text = |p: &str| {
+        String::from_utf8(arts.iter().find(|a| a.path == p).unwrap_or_else(|| panic!("no {p}")).bytes.clone()).unwrap()
+    };
     assert!(text("firmware/arm2/waveform.h").contains("STEP_TABLE[CABLES][SAMPLES] PROGMEM"));
     assert!(text("firmware/arm2/config.h").contains("#define CABLES 6"));
     assert!(text("firmware/arm2/arm2.ino").contains("STEP_PIN"));
@@ -61,7 +67,11 @@ fn a_spiral_bend_above_the_pressure_limit_is_an_error() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("error[E0020]") && err.contains("eq 5.28"), "{err}");
-    let ok = snakec().args(["check", "designs/spiral6.toml", "--set", "firmware.max_pressure=\"8 psi\""]).args(pin).output().unwrap();
+    let ok = snakec()
+        .args(["check", "designs/spiral6.toml", "--set", "firmware.max_pressure=\"8 psi\""])
+        .args(pin)
+        .output()
+        .unwrap();
     assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
 }
 
@@ -73,6 +83,7 @@ fn a_loop_rate_the_mega_cannot_keep_is_an_error() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("error[E0022]"), "{err}");
-    let ok = snakec().args(["check", "designs/snake6.toml", "--set", "firmware.loop_rate=\"250 Hz\""]).output().unwrap();
+    let ok =
+        snakec().args(["check", "designs/snake6.toml", "--set", "firmware.loop_rate=\"250 Hz\""]).output().unwrap();
     assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
 }

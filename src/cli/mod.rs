@@ -8,8 +8,8 @@ mod schema;
 mod simulate;
 mod sweep;
 
-use snakec_core::diag::{render, Diagnostic, FileId, Sources};
 use clap::{Parser, Subcommand};
+use snakec_core::diag::{render, Diagnostic, FileId, Sources};
 use std::path::{Path, PathBuf};
 
 /// Outcome of a command, as an exit code.

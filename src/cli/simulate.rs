@@ -19,11 +19,11 @@
 //! the error against time.
 
 use super::{load_sources, print_diagnostics, progress_bar, usage_error, DesignOpts, Exit};
-use snakec_core::design::{Body, Family, Inertia};
-use snakec_emit::num::{self, r};
-use snakec_core::model::serpentine::{self, State};
 use plotters::prelude::*;
 use serde_json::json;
+use snakec_core::design::{Body, Family, Inertia};
+use snakec_core::model::serpentine::{self, State};
+use snakec_emit::num::{self, r};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -86,7 +86,16 @@ pub fn run(a: SimulateArgs) -> Exit {
     let json_path = csv_path.with_extension("json");
     let mut csv = String::from("t,x,y,heading,vb_x,vb_y,omega\n");
     for s in &samples {
-        csv.push_str(&format!("{},{},{},{},{},{},{}\n", r(s.t), r(s.x), r(s.y), r(s.heading), r(s.vb[0]), r(s.vb[1]), r(s.omega)));
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            r(s.t),
+            r(s.x),
+            r(s.y),
+            r(s.heading),
+            r(s.vb[0]),
+            r(s.vb[1]),
+            r(s.omega)
+        ));
     }
     let summary_json = json!({
         "robot": d.name,
@@ -149,7 +158,8 @@ pub fn spiral_pipe(d: &snakec_core::design::Design, sp: &snakec_core::model::spi
     let rho = [-p[0], -p[1], -p[2]];
     // Σ_x = e_x; its part across the axis, and that part's sense about the axis.
     let perp = [1.0 - a[0] * a[0], -a[0] * a[1], -a[0] * a[2]];
-    let cross = [rho[1] * perp[2] - rho[2] * perp[1], rho[2] * perp[0] - rho[0] * perp[2], rho[0] * perp[1] - rho[1] * perp[0]];
+    let cross =
+        [rho[1] * perp[2] - rho[2] * perp[1], rho[2] * perp[0] - rho[0] * perp[2], rho[0] * perp[1] - rho[1] * perp[0]];
     let sense = (cross[0] * a[0] + cross[1] * a[1] + cross[2] * a[2]).signum();
     let encl = sp.encapsulation.max_over_arcs;
     let (contact_radius, contact) = match &sp.pipe {
@@ -206,7 +216,10 @@ fn simulate_spiral(a: &SimulateArgs, inst: &snakec_core::model::Instance) -> Exi
         return exit;
     }
     if !k.contact {
-        eprintln!("{}: warning: the spiral does not reach the pipe wall, so eq 5.27 assumes a contact it does not have", d.name);
+        eprintln!(
+            "{}: warning: the spiral does not reach the pipe wall, so eq 5.27 assumes a contact it does not have",
+            d.name
+        );
     }
     eprintln!(
         "{}: {} periods in the pipe, speed {:.4} m/s along the axis, rotation {:+.4} rad/s about it; wrote {}, {}, {}",
@@ -229,7 +242,9 @@ fn simulate_arm(a: &SimulateArgs, inst: &snakec_core::model::Instance) -> Exit {
     let d = &inst.design;
     let Body::Arm(body) = &d.body else { return usage_error("not an arm design") };
     let Some(tr) = &body.trajectory else {
-        return usage_error("this arm design has no [arm.trajectory] to track; add a circle or a line (see `snakec schema --markdown`)");
+        return usage_error(
+            "this arm design has no [arm.trajectory] to track; add a circle or a line (see `snakec schema --markdown`)",
+        );
     };
     let Some(track) = inst.arm.as_ref().and_then(|m| m.tracking.as_ref()) else {
         return usage_error("this arm design has no tracking model");
@@ -262,7 +277,17 @@ fn simulate_arm(a: &SimulateArgs, inst: &snakec_core::model::Instance) -> Exit {
         let e = (xd - tip).norm();
         max_err = max_err.max(e);
         sq += e * e;
-        csv.push_str(&format!("{},{},{},{},{},{},{},{}", r(*t), r(xd.x), r(xd.y), r(xd.z), r(tip.x), r(tip.y), r(tip.z), r(e)));
+        csv.push_str(&format!(
+            "{},{},{},{},{},{},{},{}",
+            r(*t),
+            r(xd.x),
+            r(xd.y),
+            r(xd.z),
+            r(tip.x),
+            r(tip.y),
+            r(tip.z),
+            r(e)
+        ));
         let bd = arm::bends(&kin, &qs[i * m..(i + 1) * m]);
         for (b, g) in &bd {
             csv.push_str(&format!(",{},{}", r(*b), r(*g)));
@@ -297,7 +322,10 @@ fn simulate_arm(a: &SimulateArgs, inst: &snakec_core::model::Instance) -> Exit {
         return exit;
     }
     if no_statics > 0 {
-        eprintln!("{}: warning: the cable statics has no solution at {no_statics} samples; their cable columns are empty", d.name);
+        eprintln!(
+            "{}: warning: the cable statics has no solution at {no_statics} samples; their cable columns are empty",
+            d.name
+        );
     }
     eprintln!(
         "{}: {} periods of IK tracking, tip error up to {:.3} mm (rms {:.3} mm); wrote {}, {}, {}",
@@ -336,9 +364,14 @@ fn plot_arm(pts: &[snakec_core::model::arm::TrackPoint]) -> Result<String, Strin
             .margin(30)
             .build_cartesian_2d(cx - span / 2.0..cx + span / 2.0, cy - span / 2.0..cy + span / 2.0)
             .map_err(|e| e.to_string())?;
-        chart.draw_series(LineSeries::new(pts.iter().map(|p| xy(&p.1)), RGBColor(160, 160, 160).stroke_width(4))).map_err(|e| e.to_string())?;
-        chart.draw_series(LineSeries::new(pts.iter().map(|p| xy(&p.2)), BLUE.stroke_width(1))).map_err(|e| e.to_string())?;
-        let mut chart = ChartBuilder::on(&bottom).margin(30).build_cartesian_2d(0.0..t1, 0.0..e1).map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(pts.iter().map(|p| xy(&p.1)), RGBColor(160, 160, 160).stroke_width(4)))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(pts.iter().map(|p| xy(&p.2)), BLUE.stroke_width(1)))
+            .map_err(|e| e.to_string())?;
+        let mut chart =
+            ChartBuilder::on(&bottom).margin(30).build_cartesian_2d(0.0..t1, 0.0..e1).map_err(|e| e.to_string())?;
         chart.draw_series(LineSeries::new([(0.0, 0.0), (t1, 0.0)], BLACK)).map_err(|e| e.to_string())?;
         chart.draw_series(LineSeries::new(err, RED.stroke_width(2))).map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
@@ -356,7 +389,11 @@ fn plot_spiral(rows: &[(f64, f64, f64)]) -> Result<String, String> {
     let t1 = rows.last().map_or(1.0, |r| r.0).max(1e-9);
     let span = |f: &dyn Fn(&(f64, f64, f64)) -> f64| {
         let (lo, hi) = rows.iter().map(f).fold((0.0f64, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
-        if hi - lo < 1e-9 { (lo - 1.0, hi + 1.0) } else { (lo, hi) }
+        if hi - lo < 1e-9 {
+            (lo - 1.0, hi + 1.0)
+        } else {
+            (lo, hi)
+        }
     };
     let (x0, x1) = span(&|r| r.1 * 1e3);
     let (r0, r1) = span(&|r| r.2.to_degrees());
@@ -369,10 +406,13 @@ fn plot_spiral(rows: &[(f64, f64, f64)]) -> Result<String, String> {
             (&top, (x0, x1), (&|r: &(f64, f64, f64)| r.1 * 1e3) as &dyn Fn(&(f64, f64, f64)) -> f64, BLUE),
             (&bottom, (r0, r1), &|r: &(f64, f64, f64)| r.2.to_degrees(), RED),
         ] {
-            let mut chart = ChartBuilder::on(area).margin(30).build_cartesian_2d(0.0..t1, lo..hi).map_err(|e| e.to_string())?;
+            let mut chart =
+                ChartBuilder::on(area).margin(30).build_cartesian_2d(0.0..t1, lo..hi).map_err(|e| e.to_string())?;
             chart.draw_series(LineSeries::new([(0.0, lo), (t1, lo)], BLACK)).map_err(|e| e.to_string())?;
             chart.draw_series(LineSeries::new([(0.0, lo), (0.0, hi)], BLACK)).map_err(|e| e.to_string())?;
-            chart.draw_series(LineSeries::new(rows.iter().map(|r| (r.0, f(r))), colour.stroke_width(2))).map_err(|e| e.to_string())?;
+            chart
+                .draw_series(LineSeries::new(rows.iter().map(|r| (r.0, f(r))), colour.stroke_width(2)))
+                .map_err(|e| e.to_string())?;
         }
         root.present().map_err(|e| e.to_string())?;
     }
@@ -423,7 +463,10 @@ fn plot(samples: &[State], snapshots: &[Vec<[f64; 2]>]) -> Result<String, String
         }
         for body in snapshots {
             chart
-                .draw_series(LineSeries::new(body.iter().map(|p| (p[0], p[1])), RGBColor(150, 150, 150).stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    body.iter().map(|p| (p[0], p[1])),
+                    RGBColor(150, 150, 150).stroke_width(2),
+                ))
                 .map_err(|e| e.to_string())?;
             // The head end, so the direction of travel can be read off.
             if let Some(hd) = body.last() {

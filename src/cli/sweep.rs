@@ -42,7 +42,10 @@ pub struct SweepArgs {
 
 fn parse_shard(s: &str) -> Result<(u64, u64), String> {
     let (k, n) = s.split_once('/').ok_or_else(|| format!("--shard `{s}`: expected K/N, e.g. 1/4"))?;
-    let (k, n): (u64, u64) = (k.trim().parse().map_err(|_| format!("--shard `{s}`: K is not a number"))?, n.trim().parse().map_err(|_| format!("--shard `{s}`: N is not a number"))?);
+    let (k, n): (u64, u64) = (
+        k.trim().parse().map_err(|_| format!("--shard `{s}`: K is not a number"))?,
+        n.trim().parse().map_err(|_| format!("--shard `{s}`: N is not a number"))?,
+    );
     if n == 0 || k == 0 || k > n {
         return Err(format!("--shard `{s}`: need 1 <= K <= N"));
     }
@@ -72,7 +75,9 @@ pub fn run(a: SweepArgs) -> Exit {
     for name in &a.metric {
         match Metric::parse(name) {
             Some(m) if m.applies(&base) => metrics.push(m),
-            Some(_) => return usage_error(format!("--metric {name} does not apply to a {} design", base.family.as_str())),
+            Some(_) => {
+                return usage_error(format!("--metric {name} does not apply to a {} design", base.family.as_str()))
+            }
             None => {
                 let known: Vec<&str> = sweep::METRICS.iter().map(|m| m.1).collect();
                 return usage_error(format!("unknown --metric `{name}`; known metrics: {}", known.join(", ")));
@@ -136,14 +141,21 @@ pub fn run(a: SweepArgs) -> Exit {
         if plan.is_fast() { "fast" } else { "full re-validation" }
     );
     if stats.invalid > 0 {
-        let (n, verb) = if stats.invalid == 1 { ("point is not a valid design", "its") } else { ("points are not valid designs", "their") };
+        let (n, verb) = if stats.invalid == 1 {
+            ("point is not a valid design", "its")
+        } else {
+            ("points are not valid designs", "their")
+        };
         eprintln!("{} {n}; {verb} metric cells are empty. The first:", stats.invalid);
         if let Some(ds) = first_error {
             print_diagnostics(plan.sources(), &ds);
         }
     }
     if stats.no_value > 0 {
-        eprintln!("{} points have no value for some metric (e.g. no static solution); those cells are empty", stats.no_value);
+        eprintln!(
+            "{} points have no value for some metric (e.g. no static solution); those cells are empty",
+            stats.no_value
+        );
     }
     if let Some(p) = &a.plot {
         let svg = snakec_emit::plots::sweep_svg(&plan, &data);

@@ -45,8 +45,7 @@ pub fn validator_python() -> Option<PathBuf> {
     let p = std::env::var("SNAKEC_VALIDATOR_PYTHON")
         .map(PathBuf::from)
         .unwrap_or_else(|_| root().join(".venv-validators/bin/python"));
-    have("validator venv", Command::new(&p).args(["-c", "import mujoco, pybullet, trimesh, manifold3d"]))
-        .then_some(p)
+    have("validator venv", Command::new(&p).args(["-c", "import mujoco, pybullet, trimesh, manifold3d"])).then_some(p)
 }
 
 /// A fresh scratch folder under target/, removed at the start of each use.

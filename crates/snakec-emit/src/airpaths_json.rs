@@ -2,10 +2,10 @@
 
 use super::num::{self, r};
 use super::Artifact;
+use serde::Serialize;
 use snakec_core::design::Side;
 use snakec_core::model::airpath::{AirPathMap, WaveAnalysis};
 use snakec_core::model::Instance;
-use serde::Serialize;
 
 #[derive(Serialize)]
 struct Wave {
@@ -35,7 +35,12 @@ fn wave(w: &WaveAnalysis) -> Wave {
         segments: w
             .segments
             .iter()
-            .map(|s| Seg { module: s.module, segment: s.segment + 1, amplitude: r(s.amplitude), phase_deg: num::deg(s.phase) })
+            .map(|s| Seg {
+                module: s.module,
+                segment: s.segment + 1,
+                amplitude: r(s.amplitude),
+                phase_deg: num::deg(s.phase),
+            })
             .collect(),
     }
 }
@@ -108,7 +113,14 @@ pub fn ordinal(n: usize) -> String {
 }
 
 pub fn shape_string(shape: &[i8]) -> String {
-    shape.iter().map(|s| match s { 1 => 'L', -1 => 'R', _ => '0' }).collect()
+    shape
+        .iter()
+        .map(|s| match s {
+            1 => 'L',
+            -1 => 'R',
+            _ => '0',
+        })
+        .collect()
 }
 
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {

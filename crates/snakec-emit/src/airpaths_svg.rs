@@ -144,7 +144,11 @@ fn planar(name: &str, p: &PlanarMap) -> String {
     for q in 0..4 {
         let y = top + 2.0 * cell_h + 30.0 + q as f64 * 22.0;
         let label = ["t = 0", "t = T/4", "t = T/2", "t = 3T/4"][q];
-        let _ = writeln!(s, r##"<text x="{}" y="{y}" text-anchor="end" fill="#555" font-size="10">{label}</text>"##, x0 - 8.0);
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{y}" text-anchor="end" fill="#555" font-size="10">{label}</text>"##,
+            x0 - 8.0
+        );
     }
     let _ = writeln!(
         s,

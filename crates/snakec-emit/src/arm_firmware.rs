@@ -5,10 +5,10 @@
 
 use super::firmware::{c_float, pin_list, render, ticks_per_line};
 use super::Artifact;
+use minijinja::context;
 use snakec_core::design::Body;
 use snakec_core::model::cable_steps::CableTimeline;
 use snakec_core::model::Instance;
-use minijinja::context;
 
 const SKETCH: &str = include_str!("../../../templates/firmware/arm.ino.j2");
 const WAVEFORM_H: &str = include_str!("../../../templates/firmware/arm_waveform.h.j2");

@@ -5,11 +5,11 @@
 //! The templates are compiled into the binary, so `compile()` stays pure.
 
 use super::Artifact;
+use minijinja::{context, Environment};
 use snakec_core::design::checks::sensor::sensor_range;
 use snakec_core::design::Firmware;
 use snakec_core::model::waveform::Drive;
 use snakec_core::model::Instance;
-use minijinja::{context, Environment};
 
 const SKETCH: &str = include_str!("../../../templates/firmware/sketch.ino.j2");
 const WAVEFORM_H: &str = include_str!("../../../templates/firmware/waveform.h.j2");
@@ -61,10 +61,7 @@ pub fn ticks_per_line(chars: usize, loop_rate: f64, baud: u32) -> usize {
 }
 
 pub(super) fn pin_list(pins: &[u8]) -> String {
-    pins.iter()
-        .map(|&p| if p >= A0 { format!("A{}", p - A0) } else { p.to_string() })
-        .collect::<Vec<_>>()
-        .join(", ")
+    pins.iter().map(|&p| if p >= A0 { format!("A{}", p - A0) } else { p.to_string() }).collect::<Vec<_>>().join(", ")
 }
 
 /// A float literal for C with fixed formatting.
@@ -108,7 +105,11 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let description = match drive {
         Drive::Planar(p) => format!(
             "{} drive, p_m = {:.2} kPa, phase `{}` forward",
-            if p.kind == snakec_core::design::WaveKind::Sinusoidal { "Sinusoidal (eq 4.9)" } else { "Piecewise-linear (Fig 2.9)" },
+            if p.kind == snakec_core::design::WaveKind::Sinusoidal {
+                "Sinusoidal (eq 4.9)"
+            } else {
+                "Piecewise-linear (Fig 2.9)"
+            },
             p.amplitude / 1e3,
             if p.phase == snakec_core::design::Phase::Lag { "lag" } else { "lead" }
         ),

@@ -6,19 +6,19 @@
 //! significant digits, no timestamps.
 
 pub mod airpaths_json;
-pub mod arm_firmware;
 pub mod airpaths_svg;
-pub mod firmware;
+pub mod arm_firmware;
 pub mod controls;
+pub mod firmware;
 pub mod manifest;
-pub mod mjcf;
 pub mod mesh_preview;
 pub mod meshes;
+pub mod mjcf;
 pub mod model_json;
 pub mod num;
-pub mod waveforms_svg;
-pub mod urdf;
 pub mod plots;
+pub mod urdf;
+pub mod waveforms_svg;
 
 use snakec_core::diag::{Diagnostic, FileId, Sources};
 use snakec_core::model::Instance;

@@ -2,9 +2,9 @@
 //! design, so that a lab can tell which source produced which files.
 
 use super::{num, Artifact};
-use snakec_core::model::Instance;
 use serde::Serialize;
 use sha2::{Digest, Sha256};
+use snakec_core::model::Instance;
 
 #[derive(Serialize)]
 struct Manifest<'a> {

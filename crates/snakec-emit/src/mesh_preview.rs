@@ -4,8 +4,8 @@
 //! and each row's runs written as rectangles with plotters' SVG backend, which keeps
 //! the files small.
 
-use snakec_geometry::Mesh;
 use plotters::prelude::*;
+use snakec_geometry::Mesh;
 
 const SIZE: (usize, usize) = (400, 300);
 const MARGIN: f64 = 12.0;
@@ -59,7 +59,8 @@ pub fn svg(title: &str, mesh: &Mesh) -> String {
         }
     }
     let (w, h) = SIZE;
-    let scale = ((w as f64 - 2.0 * MARGIN) / (b[0] - a[0]).max(1e-9)).min((h as f64 - 2.0 * MARGIN) / (b[1] - a[1]).max(1e-9));
+    let scale =
+        ((w as f64 - 2.0 * MARGIN) / (b[0] - a[0]).max(1e-9)).min((h as f64 - 2.0 * MARGIN) / (b[1] - a[1]).max(1e-9));
     let px = |p: [f64; 3]| [MARGIN + (p[0] - a[0]) * scale, h as f64 - MARGIN - (p[1] - a[1]) * scale, p[2]];
     let mut depth = vec![f64::NEG_INFINITY; w * h];
     let mut color = vec![u8::MAX; w * h];

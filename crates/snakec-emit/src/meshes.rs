@@ -9,17 +9,17 @@
 
 use super::airpaths_json::ordinal;
 use super::{mesh_preview, num, Artifact};
+use serde::Serialize;
 use snakec_core::design::{Body, Design};
+use snakec_core::dims::printability::{self, Group};
+use snakec_core::model::airpath::{self, AirPathMap};
+use snakec_core::model::Instance;
 use snakec_geometry::bellows::ModuleGeometry;
 use snakec_geometry::booleans::Solid;
 use snakec_geometry::molds::{ArmGeometry, ChamberGeometry};
-use snakec_geometry::scales::SkinGeometry;
-use snakec_core::dims::printability::{self, Group};
-use snakec_geometry::{stl, Mesh};
-use snakec_core::model::airpath::{self, AirPathMap};
-use snakec_core::model::Instance;
-use serde::Serialize;
 use snakec_geometry::prelude::*;
+use snakec_geometry::scales::SkinGeometry;
+use snakec_geometry::{stl, Mesh};
 
 /// One part to print, and how many the whole robot needs.
 pub struct Part {
@@ -97,7 +97,8 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
     // Parts that cannot be made are left out; the design check has said why.
     let spoiled: Vec<Group> = printability::problems(d).into_iter().map(|p| p.group).collect();
     let ok = |g: Group| !spoiled.contains(&g);
-    let part = |name: &str, what: String, count: usize, s: &Solid| Part { name: name.into(), what, count, mesh: on_bed(s) };
+    let part =
+        |name: &str, what: String, count: usize, s: &Solid| Part { name: name.into(), what, count, mesh: on_bed(s) };
     match &d.body {
         Body::Planar(p) => {
             let g = ModuleGeometry::from_design(p);
@@ -105,12 +106,18 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
                 for (k, row) in rows.iter().enumerate().take(p.modules) {
                     let count = (0..p.modules).filter(|m| m % rows.len() == k).count();
                     let name = format!("module-{}", ordinal(k + 1));
-                    let what = format!("{} module body, chambers 1..{} fed by paths {:?}", ordinal(k + 1), row.len(), row);
+                    let what =
+                        format!("{} module body, chambers 1..{} fed by paths {:?}", ordinal(k + 1), row.len(), row);
                     parts.push(part(&name, what, count, &g.body(row)));
                 }
             }
             if ok(Group::Modules) {
-                parts.push(part("endcap-head", "head endcap: plugs the air paths at the head module's far end".into(), 1, &g.head_endcap()));
+                parts.push(part(
+                    "endcap-head",
+                    "head endcap: plugs the air paths at the head module's far end".into(),
+                    1,
+                    &g.head_endcap(),
+                ));
             }
             if let Some(skin) = d.skin.as_ref().filter(|_| ok(Group::Skin)) {
                 let s = SkinGeometry::from_design(p, skin);
@@ -133,19 +140,59 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
                 parts.push(part(&format!("{mold}-core"), format!("{what}, core"), 1, &m.core));
             }
             let mat = d.material.name.clone();
-            casts.push(Cast { what: "incomplete chamber (Fig 5.3B)".into(), mold: "mold-chamber".into(), count: chambers, material: mat.clone() });
-            casts.push(Cast { what: "chamber lid with port".into(), mold: "mold-encapsulation".into(), count: chambers, material: mat.clone() });
-            casts.push(Cast { what: "section bonding (Fig 5.3D)".into(), mold: "none".into(), count: sp.sections, material: mat });
+            casts.push(Cast {
+                what: "incomplete chamber (Fig 5.3B)".into(),
+                mold: "mold-chamber".into(),
+                count: chambers,
+                material: mat.clone(),
+            });
+            casts.push(Cast {
+                what: "chamber lid with port".into(),
+                mold: "mold-encapsulation".into(),
+                count: chambers,
+                material: mat.clone(),
+            });
+            casts.push(Cast {
+                what: "section bonding (Fig 5.3D)".into(),
+                mold: "none".into(),
+                count: sp.sections,
+                material: mat,
+            });
         }
         Body::Arm(a) if ok(Group::ArmParts) => {
             let g = ArmGeometry::from_design(a);
             parts.push(part("mold-section-sole", "section mold: sole plate".into(), 1, &g.sole_plate()));
             parts.push(part("mold-section-wall", "section mold: 120° enclosure wall".into(), 3, &g.wall_piece()));
-            parts.push(part("mold-section-rod-cavity", "section mold: rod for a fluid cavity".into(), a.cables, &g.rod(g.cavity)));
-            parts.push(part("mold-section-rod-cable", "section mold: rod for a cable guide".into(), a.cables, &g.rod(g.guide)));
-            parts.push(part("endcap-base", "rigid endcap, base side of a section".into(), a.sections, &g.endcap_base()));
-            parts.push(part("endcap-tip", "rigid endcap, tip side, with pour hole and vents".into(), a.sections, &g.endcap_tip_print()));
-            casts.push(Cast { what: "soft section body".into(), mold: "mold-section".into(), count: a.sections, material: d.material.name.clone() });
+            parts.push(part(
+                "mold-section-rod-cavity",
+                "section mold: rod for a fluid cavity".into(),
+                a.cables,
+                &g.rod(g.cavity),
+            ));
+            parts.push(part(
+                "mold-section-rod-cable",
+                "section mold: rod for a cable guide".into(),
+                a.cables,
+                &g.rod(g.guide),
+            ));
+            parts.push(part(
+                "endcap-base",
+                "rigid endcap, base side of a section".into(),
+                a.sections,
+                &g.endcap_base(),
+            ));
+            parts.push(part(
+                "endcap-tip",
+                "rigid endcap, tip side, with pour hole and vents".into(),
+                a.sections,
+                &g.endcap_tip_print(),
+            ));
+            casts.push(Cast {
+                what: "soft section body".into(),
+                mold: "mold-section".into(),
+                count: a.sections,
+                material: d.material.name.clone(),
+            });
         }
         Body::Spiral(_) | Body::Arm(_) => {}
     }
@@ -160,7 +207,12 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         let bytes = stl::to_stl(&p.mesh);
         out.push(Artifact::text(format!("meshes/{}.txt", p.name), stl::summary(&file, &p.mesh, &bytes)));
         out.push(Artifact::text(format!("plots/{}.svg", p.name), mesh_preview::svg(&p.name, &p.mesh)));
-        entries.push(PartsEntry { file: file.clone(), what: &p.what, count: p.count, triangles: p.mesh.triangles.len() });
+        entries.push(PartsEntry {
+            file: file.clone(),
+            what: &p.what,
+            count: p.count,
+            triangles: p.mesh.triangles.len(),
+        });
         out.push(Artifact { path: file, bytes });
     }
     if parts.is_empty() {

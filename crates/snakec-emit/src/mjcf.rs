@@ -12,10 +12,10 @@
 
 use super::num::r;
 use super::Artifact;
-use snakec_core::model::chain::{Chain, Root};
-use snakec_core::model::Instance;
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 use serde::Serialize;
+use snakec_core::model::chain::{Chain, Root};
+use snakec_core::model::Instance;
 
 const TEMPLATE: &str = include_str!("../../../templates/mjcf/robot.mjcf.xml.j2");
 
@@ -62,7 +62,11 @@ pub fn root_pose(c: &Chain, q0: &[f64]) -> ([f64; 3], [f64; 4]) {
         Root::Fixed => {
             // The arm hangs from its base: the backbone (local x) points down, local y
             // along world x, local z along world −y.
-            let m = Matrix3::from_columns(&[Vector3::new(0.0, 0.0, -1.0), Vector3::new(1.0, 0.0, 0.0), Vector3::new(0.0, -1.0, 0.0)]);
+            let m = Matrix3::from_columns(&[
+                Vector3::new(0.0, 0.0, -1.0),
+                Vector3::new(1.0, 0.0, 0.0),
+                Vector3::new(0.0, -1.0, 0.0),
+            ]);
             let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
             ([0.0, 0.0, c.length + 0.1], [q.w, q.i, q.j, q.k])
         }

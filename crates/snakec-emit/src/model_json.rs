@@ -7,14 +7,14 @@
 
 use super::num::{self, r};
 use super::Artifact;
+use nalgebra::{Matrix4, Vector3};
+use serde_json::{json, Map, Value};
 use snakec_core::design::{Body, Design};
 use snakec_core::model::airpath::AirPathMap;
 use snakec_core::model::arm::{ArmModel, CableLengths};
 use snakec_core::model::friction::SkinModel;
 use snakec_core::model::spiral::SpiralModel;
 use snakec_core::model::Instance;
-use nalgebra::{Matrix4, Vector3};
-use serde_json::{json, Map, Value};
 
 fn body(d: &Design) -> Value {
     match &d.body {

@@ -6,12 +6,12 @@
 //! global frame g of eq 5.22: a side view (g_x, g_y) and the view along the axis.
 
 use super::Artifact;
+use plotters::prelude::*;
 use snakec_core::model::arm::ArmModel;
 use snakec_core::model::friction::SkinModel;
 use snakec_core::model::spiral::{self, SpiralModel};
 use snakec_core::model::sweep::Plan;
 use snakec_core::model::Instance;
-use plotters::prelude::*;
 
 const W: u32 = 900;
 const H: u32 = 450;
@@ -63,7 +63,8 @@ fn spiral_shape(s: &SpiralModel) -> String {
         .map(|i| {
             (0..=samples)
                 .map(|k| {
-                    let x = spiral::point(&s.shape.frames, s.shape.kappa, i, s.section_length * k as f64 / samples as f64);
+                    let x =
+                        spiral::point(&s.shape.frames, s.shape.kappa, i, s.section_length * k as f64 / samples as f64);
                     let g = from.transform_point(&x.into());
                     (g.x * mm, g.y * mm, g.z * mm)
                 })
@@ -166,7 +167,8 @@ fn line_chart(
                 let _ = ch.draw_series(LineSeries::new([(x0, y), (x1, y)], RED.stroke_width(1)));
             }
             for (pts, col) in series {
-                let _ = ch.draw_series(LineSeries::new(pts.iter().copied().filter(|p| p.1.is_finite()), col.stroke_width(2)));
+                let _ = ch
+                    .draw_series(LineSeries::new(pts.iter().copied().filter(|p| p.1.is_finite()), col.stroke_width(2)));
             }
         }
         let _ = root.present();
@@ -183,7 +185,9 @@ fn arm_workspace(a: &ArmModel) -> String {
         let (left, right) = root.split_horizontally(W / 2);
         let path: Vec<(nalgebra::Vector3<f64>, nalgebra::Vector3<f64>)> =
             a.tracking.iter().flat_map(|t| t.samples.iter().map(|s| (s.target, s.tip))).collect();
-        for (area, (i, j), (xd, yd), title) in [(&left, (0, 2), ("x", "z"), "arm workspace, side (mm)"), (&right, (0, 1), ("x", "y"), "top (mm)")] {
+        for (area, (i, j), (xd, yd), title) in
+            [(&left, (0, 2), ("x", "z"), "arm workspace, side (mm)"), (&right, (0, 1), ("x", "y"), "top (mm)")]
+        {
             let pts = a.workspace.iter().map(|p| (p[i] * mm, p[j] * mm));
             let (cx, cy, h) = square(pts.chain([(0.0, 0.0)]));
             if let Ok(mut ch) = ChartBuilder::on(area)
@@ -194,9 +198,19 @@ fn arm_workspace(a: &ArmModel) -> String {
                 .build_cartesian_2d(cx - h..cx + h, cy - h..cy + h)
             {
                 let _ = ch.configure_mesh().x_desc(xd).y_desc(yd).draw();
-                let _ = ch.draw_series(a.workspace.iter().map(|p| Circle::new((p[i] * mm, p[j] * mm), 1, RGBColor(120, 120, 200).filled())));
-                let _ = ch.draw_series(LineSeries::new(path.iter().map(|(t, _)| (t[i] * mm, t[j] * mm)), RED.stroke_width(2)));
-                let _ = ch.draw_series(LineSeries::new(path.iter().map(|(_, p)| (p[i] * mm, p[j] * mm)), BLACK.stroke_width(1)));
+                let _ = ch.draw_series(
+                    a.workspace
+                        .iter()
+                        .map(|p| Circle::new((p[i] * mm, p[j] * mm), 1, RGBColor(120, 120, 200).filled())),
+                );
+                let _ = ch.draw_series(LineSeries::new(
+                    path.iter().map(|(t, _)| (t[i] * mm, t[j] * mm)),
+                    RED.stroke_width(2),
+                ));
+                let _ = ch.draw_series(LineSeries::new(
+                    path.iter().map(|(_, p)| (p[i] * mm, p[j] * mm)),
+                    BLACK.stroke_width(1),
+                ));
             }
         }
         let _ = root.present();
@@ -205,7 +219,12 @@ fn arm_workspace(a: &ArmModel) -> String {
 }
 
 fn skin_polar(k: &SkinModel) -> String {
-    let skin: Vec<(f64, f64)> = k.polar.iter().map(|&(t, m)| (m * t.cos(), m * t.sin())).chain(k.polar.first().map(|&(t, m)| (m * t.cos(), m * t.sin()))).collect();
+    let skin: Vec<(f64, f64)> = k
+        .polar
+        .iter()
+        .map(|&(t, m)| (m * t.cos(), m * t.sin()))
+        .chain(k.polar.first().map(|&(t, m)| (m * t.cos(), m * t.sin())))
+        .collect();
     let scale: Vec<(f64, f64)> = (0..=72)
         .map(|i| (i as f64 * 5.0).to_radians())
         .map(|t| {
@@ -235,7 +254,8 @@ fn skin_polar(k: &SkinModel) -> String {
             .y_label_area_size(40)
             .build_cartesian_2d(cx - h..cx + h, cy - h..cy + h)
         {
-            let _ = ch.configure_mesh().x_desc("mu cos(theta), theta = 0: toward the head").y_desc("mu sin(theta)").draw();
+            let _ =
+                ch.configure_mesh().x_desc("mu cos(theta), theta = 0: toward the head").y_desc("mu sin(theta)").draw();
             let _ = ch.draw_series(LineSeries::new(scale, RGBColor(150, 150, 150).stroke_width(1)));
             let _ = ch.draw_series(LineSeries::new(skin, BLUE.stroke_width(2)));
         }
@@ -246,7 +266,8 @@ fn skin_polar(k: &SkinModel) -> String {
 
 /// A colour from a viridis-like ramp, t in [0, 1].
 fn ramp(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 5] = [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
+    const STOPS: [(f64, f64, f64); 5] =
+        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
     let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { return RGBColor(230, 230, 230) };
     let x = t * 4.0;
     let i = (x.floor() as usize).min(3);
@@ -267,7 +288,15 @@ pub fn sweep_svg(plan: &Plan, data: &[f64]) -> String {
             .collect();
         let (xr, yr) = bounds(series.iter().flat_map(|s| s.0.iter().copied()), 0.05);
         let names: Vec<&str> = plan.metrics.iter().map(|m| m.name()).collect();
-        return line_chart(&format!("sweep: {}", names.join(", ")), &plan.axes[0].path, "metric (SI)", xr, yr, &series, None);
+        return line_chart(
+            &format!("sweep: {}", names.join(", ")),
+            &plan.axes[0].path,
+            "metric (SI)",
+            xr,
+            yr,
+            &series,
+            None,
+        );
     }
     // Heatmap of the first metric, at most 200 × 200 cells.
     let (a0, a1) = (&plan.axes[0], &plan.axes[1]);
@@ -293,10 +322,15 @@ pub fn sweep_svg(plan: &Plan, data: &[f64]) -> String {
             let _ = ch.configure_mesh().x_desc(a0.path.as_str()).y_desc(a1.path.as_str()).draw();
             // Place cells by their grid values, so that a shard's rows plot correctly too.
             let index = |a: &snakec_core::model::sweep::Axis, v: f64| ((v - a.start) / a.step).round() as usize;
-            let _ = ch.draw_series(rows.iter().filter(|r| index(a0, r[0]) % s0 == 0 && index(a1, r[1]) % s1 == 0).map(|r| {
-                let (xa, ya) = (r[0], r[1]);
-                Rectangle::new([(xa, ya), (xa + a0.step * s0 as f64, ya + a1.step * s1 as f64)], ramp((r[na] - lo) / span).filled())
-            }));
+            let _ = ch.draw_series(rows.iter().filter(|r| index(a0, r[0]) % s0 == 0 && index(a1, r[1]) % s1 == 0).map(
+                |r| {
+                    let (xa, ya) = (r[0], r[1]);
+                    Rectangle::new(
+                        [(xa, ya), (xa + a0.step * s0 as f64, ya + a1.step * s1 as f64)],
+                        ramp((r[na] - lo) / span).filled(),
+                    )
+                },
+            ));
         }
         let _ = root.present();
     }

@@ -11,13 +11,13 @@
 use super::mjcf::n;
 use super::num::r;
 use super::{num, Artifact};
+use serde::Serialize;
 use snakec_core::model::chain::Chain;
 use snakec_core::model::Instance;
-use serde::Serialize;
 use std::f64::consts::FRAC_PI_2;
 use urdf_rs::{
-    Axis, Collision, Geometry, Inertia, Inertial, Joint, JointLimit, JointType, Link, LinkName, Mass, Pose, Robot, Vec3,
-    Visual,
+    Axis, Collision, Geometry, Inertia, Inertial, Joint, JointLimit, JointType, Link, LinkName, Mass, Pose, Robot,
+    Vec3, Visual,
 };
 
 /// Fastest joint motion allowed, rad/s: well above what the drive commands.
@@ -90,7 +90,13 @@ pub fn robot(inst: &Instance) -> Robot {
                 parent: LinkName { link: parent.clone() },
                 child: LinkName { link: child.clone() },
                 axis: Axis { xyz: v3(hinge.axis) },
-                limit: JointLimit { lower: r(-j.range), upper: r(j.range), effort: r(effort), velocity: r(vmax), ..Default::default() },
+                limit: JointLimit {
+                    lower: r(-j.range),
+                    upper: r(j.range),
+                    effort: r(effort),
+                    velocity: r(vmax),
+                    ..Default::default()
+                },
                 calibration: None,
                 // No <dynamics>: PyBullet applies joint damping explicitly, and the
                 // physical damping of these light links makes its 1/240 s step blow up.
@@ -136,7 +142,9 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         c.k,
         n(c.shape_error * 1e3)
     ));
-    head.push_str("<!-- URDF has no anisotropic friction: set it in PyBullet with changeDynamics(anisotropicFriction=...). -->\n");
+    head.push_str(
+        "<!-- URDF has no anisotropic friction: set it in PyBullet with changeDynamics(anisotropicFriction=...). -->\n",
+    );
     if !c.cables.is_empty() {
         head.push_str("<!-- WARNING: URDF has no tendons. This arm's cables are NOT in this file; their routing is in cables.json. -->\n");
     }

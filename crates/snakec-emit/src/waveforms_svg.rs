@@ -4,11 +4,11 @@
 //! dashed. Cable arm: each cable's length change from straight over the pose cycle.
 
 use super::Artifact;
+use plotters::prelude::*;
 use snakec_core::design::Body;
 use snakec_core::model::cable_steps::CableTimeline;
 use snakec_core::model::waveform::Drive;
 use snakec_core::model::Instance;
-use plotters::prelude::*;
 
 /// Okabe-Ito colours, colour-blind safe, in channel order.
 const COLOURS: &[RGBColor] = &[
@@ -101,7 +101,9 @@ fn cables(name: &str, tl: &CableTimeline, per_section: usize) -> Plot {
         // Close the cycle: the last point is the first one again at t = T.
         solid: tl.lengths.iter().map(|l| (0..=samples).map(|j| (t(j), l[j % samples] * 1e3)).collect()).collect(),
         dashed: Vec::new(),
-        labels: (0..n).map(|c| format!("cable {c} (section {}, cable {})", c / per_section + 1, c % per_section + 1)).collect(),
+        labels: (0..n)
+            .map(|c| format!("cable {c} (section {}, cable {})", c / per_section + 1, c % per_section + 1))
+            .collect(),
     }
 }
 

@@ -4,8 +4,8 @@
 
 use super::booleans::Solid;
 use super::primitives::{prism_x, prism_y, rect, teardrop, SEGMENTS};
-pub use snakec_core::dims::module::{ModuleGeometry, Window, LINK_TUBE_WALL};
 use snakec_core::design::Side;
+pub use snakec_core::dims::module::{ModuleGeometry, Window, LINK_TUBE_WALL};
 
 /// The solids of [`ModuleGeometry`].
 pub trait ModuleSolids {

@@ -296,11 +296,9 @@ mod tests {
         sliver.triangles.push([0, v, 0]);
         assert!(sliver.check().degenerate > 0);
 
-        let two = Solid::union_all(vec![
-            Solid::cuboid([0.0; 3], [1.0; 3]),
-            Solid::cuboid([2.0, 0.0, 0.0], [3.0, 1.0, 1.0]),
-        ])
-        .mesh();
+        let two =
+            Solid::union_all(vec![Solid::cuboid([0.0; 3], [1.0; 3]), Solid::cuboid([2.0, 0.0, 0.0], [3.0, 1.0, 1.0])])
+                .mesh();
         assert_eq!(two.check().parts, 2);
         assert_eq!(two.components().len(), 2);
     }

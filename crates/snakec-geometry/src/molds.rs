@@ -82,7 +82,9 @@ impl ChamberSolids for ChamberGeometry {
         let block = Solid::cuboid([lo[0] - m, lo[1] - m, -m], [hi[0] + m, hi[1] + m, top]);
         let core = self.cavity_core(top + 3.0, pin);
         let g = self.draft.tan();
-        let hole = |x: f64, y: f64, r: f64| Solid::cylinder(x, y, r, r + (top + 1.0 - rim_z) * g, rim_z - 0.01, top + 1.0, SEGMENTS / 2);
+        let hole = |x: f64, y: f64, r: f64| {
+            Solid::cylinder(x, y, r, r + (top + 1.0 - rim_z) * g, rim_z - 0.01, top + 1.0, SEGMENTS / 2)
+        };
         // The pour hole over the outer wall, vents over the sector's corners.
         let corner = (self.span_deg / 2.0 - self.inset_deg() / 2.0).to_radians();
         let rv = self.r2 - self.fold_depth / 2.0;
@@ -110,7 +112,11 @@ impl ChamberSolids for ChamberGeometry {
                 [lo[0] - m / 2.0, hi[0] + m / 2.0]
                     .iter()
                     // Rooted 1 mm inside half A, standing out of its face along −y.
-                    .map(|&x| Solid::cylinder(0.0, 0.0, r0, r1, -1.0, z1, SEGMENTS / 2).rotate(90.0, 0.0, 0.0).translate(x, 0.0, zk))
+                    .map(|&x| {
+                        Solid::cylinder(0.0, 0.0, r0, r1, -1.0, z1, SEGMENTS / 2)
+                            .rotate(90.0, 0.0, 0.0)
+                            .translate(x, 0.0, zk)
+                    })
                     .collect(),
             )
         };
@@ -204,8 +210,15 @@ impl ArmSolids for ArmGeometry {
                 .into_iter()
                 .map(|a| {
                     let (x, y) = self.at(self.offset, a);
-                    Solid::cylinder(x, y, rs, rs, -0.1, hs, SEGMENTS / 2)
-                        .union(&Solid::cylinder(x, y, rh, rh, hs, hs + hh, SEGMENTS / 2))
+                    Solid::cylinder(x, y, rs, rs, -0.1, hs, SEGMENTS / 2).union(&Solid::cylinder(
+                        x,
+                        y,
+                        rh,
+                        rh,
+                        hs,
+                        hs + hh,
+                        SEGMENTS / 2,
+                    ))
                 })
                 .collect(),
         )
@@ -222,7 +235,15 @@ impl ArmSolids for ArmGeometry {
     fn sole_plate(&self) -> Solid {
         let (h, t) = (self.endcap, self.plate);
         let z0 = -h - t;
-        let plate = Solid::cylinder(0.0, 0.0, self.radius + self.wall + 3.0, self.radius + self.wall + 3.0, z0, -h, SEGMENTS * 2);
+        let plate = Solid::cylinder(
+            0.0,
+            0.0,
+            self.radius + self.wall + 3.0,
+            self.radius + self.wall + 3.0,
+            z0,
+            -h,
+            SEGMENTS * 2,
+        );
         let c = self.clearance;
         plate.difference(&Solid::union_all(self.rods_widened(c).into_iter().chain(self.wall_keys_widened(c)).collect()))
     }
@@ -271,7 +292,15 @@ impl ArmSolids for ArmGeometry {
         out
     }
     fn backbone_tube(&self) -> Solid {
-        Solid::cylinder(0.0, 0.0, self.backbone, self.backbone, -self.endcap / 2.0, self.body_length + self.endcap / 2.0, SEGMENTS)
+        Solid::cylinder(
+            0.0,
+            0.0,
+            self.backbone,
+            self.backbone,
+            -self.endcap / 2.0,
+            self.body_length + self.endcap / 2.0,
+            SEGMENTS,
+        )
     }
     fn body(&self) -> Solid {
         let cyl = Solid::cylinder(0.0, 0.0, self.radius, self.radius, 0.0, self.body_length, SEGMENTS * 2);

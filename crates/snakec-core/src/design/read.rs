@@ -154,16 +154,9 @@ fn check(ty: &'static Ty, node: &Node, path: &str, diags: &mut Vec<Diagnostic>) 
             };
             if n < *min || n > *max {
                 diags.push(
-                    Diagnostic::error(
-                        Code::OutOfRange,
-                        format!("`{path}` must be between {min} and {max}, found {n}"),
-                    )
-                    .at(span, format!("{n} is out of range"))
-                    .hint(if n < *min {
-                        format!("use at least {min}")
-                    } else {
-                        format!("use at most {max}")
-                    }),
+                    Diagnostic::error(Code::OutOfRange, format!("`{path}` must be between {min} and {max}, found {n}"))
+                        .at(span, format!("{n} is out of range"))
+                        .hint(if n < *min { format!("use at least {min}") } else { format!("use at most {max}") }),
                 );
                 return None;
             }
@@ -255,7 +248,11 @@ fn check(ty: &'static Ty, node: &Node, path: &str, diags: &mut Vec<Diagnostic>) 
                     None => ok = false,
                 }
             }
-            if ok { mk(V::List(out)) } else { None }
+            if ok {
+                mk(V::List(out))
+            } else {
+                None
+            }
         }
         Ty::Table(fields) => Some(check_table(fields, node, path, diags)),
         Ty::Tables(fields) => {
@@ -263,11 +260,8 @@ fn check(ty: &'static Ty, node: &Node, path: &str, diags: &mut Vec<Diagnostic>) 
                 diags.push(wrong_type(node, path, "a list of tables ([[...]])"));
                 return None;
             };
-            let out = items
-                .iter()
-                .enumerate()
-                .map(|(i, n)| check_table(fields, n, &format!("{path}[{i}]"), diags))
-                .collect();
+            let out =
+                items.iter().enumerate().map(|(i, n)| check_table(fields, n, &format!("{path}[{i}]"), diags)).collect();
             mk(V::List(out))
         }
         Ty::Map(value) => {
@@ -320,10 +314,9 @@ fn check(ty: &'static Ty, node: &Node, path: &str, diags: &mut Vec<Diagnostic>) 
         Ty::Chamber => match &node.val {
             Val::Str(s) if chamber(s).is_some() => mk(V::Str(s.clone())),
             _ => {
-                diags.push(
-                    wrong_type(node, path, "a chamber position")
-                        .hint("write a side and a segment: \"left-proximal\", \"right-distal\", or \"left-1\" ... \"right-8\""),
-                );
+                diags.push(wrong_type(node, path, "a chamber position").hint(
+                    "write a side and a segment: \"left-proximal\", \"right-distal\", or \"left-1\" ... \"right-8\"",
+                ));
                 None
             }
         },
@@ -535,18 +528,23 @@ fn missing_field(fld: &Field, path: &str, table: &Node) -> Diagnostic {
 /// The range error of the reader; sweeps use it for values they set directly.
 pub fn out_of_range(path: &str, span: &Span, x: f64, r: &Range, dim: Dim) -> Diagnostic {
     let unit = dim.example_unit();
-    let scale = if unit.is_empty() {
-        1.0
-    } else {
-        units::parse_quantity(&format!("1 {unit}")).map(|q| q.si).unwrap_or(1.0)
-    };
+    let scale =
+        if unit.is_empty() { 1.0 } else { units::parse_quantity(&format!("1 {unit}")).map(|q| q.si).unwrap_or(1.0) };
     let show = |v: f64| {
         if v.is_infinite() {
-            if v > 0.0 { "∞".to_string() } else { "-∞".to_string() }
+            if v > 0.0 {
+                "∞".to_string()
+            } else {
+                "-∞".to_string()
+            }
         } else {
             let s = format!("{:.6}", v / scale);
             let s = s.trim_end_matches('0').trim_end_matches('.').to_string();
-            if unit.is_empty() { s } else { format!("{s} {unit}") }
+            if unit.is_empty() {
+                s
+            } else {
+                format!("{s} {unit}")
+            }
         }
     };
     let lo = if r.lo_open { "(" } else { "[" };

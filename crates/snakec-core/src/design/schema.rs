@@ -63,7 +63,9 @@ fn ty_schema(ty: &Ty) -> Value {
         Ty::Str => json!({"type": "string"}),
         Ty::Enum(words) => json!({"type": "string", "enum": words}),
         Ty::Bool => json!({"type": "boolean"}),
-        Ty::List { item, min, max } => json!({"type": "array", "items": ty_schema(item), "minItems": min, "maxItems": max}),
+        Ty::List { item, min, max } => {
+            json!({"type": "array", "items": ty_schema(item), "minItems": min, "maxItems": max})
+        }
         Ty::Table(fields) => table_schema(fields),
         Ty::Tables(fields) => json!({"type": "array", "items": table_schema(fields)}),
         Ty::Map(value) => json!({"type": "object", "additionalProperties": ty_schema(value)}),
@@ -147,7 +149,13 @@ fn section(out: &mut String, fields: &[Field], path: &str) {
             Presence::Optional => "optional".to_string(),
             Presence::Default(lit) => format!("`{}`", lit.replace('|', "\\|")),
         };
-        out.push_str(&format!("| `{}` | {} | {} | {} |\n", f.name, type_words(&f.ty), default, f.doc.replace('|', "\\|")));
+        out.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            f.name,
+            type_words(&f.ty),
+            default,
+            f.doc.replace('|', "\\|")
+        ));
     }
     for f in fields {
         let p = if path.is_empty() { f.name.to_string() } else { format!("{path}.{}", f.name) };

@@ -43,7 +43,10 @@ impl Range {
 #[derive(Debug)]
 pub enum Ty {
     /// A whole number in [min, max].
-    Int { min: i64, max: i64 },
+    Int {
+        min: i64,
+        max: i64,
+    },
     /// A plain (dimensionless) number.
     Num(Range),
     /// A quantity with a unit, written as a string; the range is in SI.
@@ -54,7 +57,11 @@ pub enum Ty {
     Enum(&'static [&'static str]),
     Bool,
     /// A list of items of one type, with a length between min and max.
-    List { item: &'static Ty, min: usize, max: usize },
+    List {
+        item: &'static Ty,
+        min: usize,
+        max: usize,
+    },
     /// A table with fixed fields.
     Table(&'static [Field]),
     /// A table whose keys are names chosen by the user (e.g. substrates).
@@ -148,9 +155,19 @@ const SPIRAL: &[Field] = &[
 
 const TRAJECTORY: &[Field] = &[
     f("kind", Ty::Enum(&["circle", "line"]), Req, "Shape of the tip path that the inverse kinematics tracks."),
-    f("center", Ty::List { item: &LEN_ITEM, min: 3, max: 3 }, Opt, "Centre of the circle, [x, y, z] in the base frame."),
+    f(
+        "center",
+        Ty::List { item: &LEN_ITEM, min: 3, max: 3 },
+        Opt,
+        "Centre of the circle, [x, y, z] in the base frame.",
+    ),
     f("radius", SMALL_LEN, Opt, "Radius of the circle."),
-    f("normal", Ty::List { item: &Ty::Num(Range::ANY), min: 3, max: 3 }, Def("[0.0, 0.0, 1.0]"), "Normal of the circle's plane."),
+    f(
+        "normal",
+        Ty::List { item: &Ty::Num(Range::ANY), min: 3, max: 3 },
+        Def("[0.0, 0.0, 1.0]"),
+        "Normal of the circle's plane.",
+    ),
     f("start", Ty::List { item: &LEN_ITEM, min: 3, max: 3 }, Opt, "Start point of the line."),
     f("end", Ty::List { item: &LEN_ITEM, min: 3, max: 3 }, Opt, "End point of the line."),
     f("period", PERIOD, Def(r#""10 s""#), "Time to go once around the circle or along the line."),
@@ -203,9 +220,19 @@ const FRICTION: &[Field] = &[
 ];
 
 const FRICTION_TABLE: &[Field] = &[
-    f("theta", Ty::List { item: &ANGLE_ITEM, min: 2, max: 361 }, Req, "Angles θ between the scale direction and the direction of motion (Fig 3.5)."),
+    f(
+        "theta",
+        Ty::List { item: &ANGLE_ITEM, min: 2, max: 361 },
+        Req,
+        "Angles θ between the scale direction and the direction of motion (Fig 3.5).",
+    ),
     f("mu", Ty::List { item: &MU, min: 2, max: 361 }, Req, "Measured scale friction μ_θ at each angle (eq 3.2)."),
-    f("placeholder", Ty::Bool, Def("false"), "True when the numbers are illustrative and not measured. Results that use them say so."),
+    f(
+        "placeholder",
+        Ty::Bool,
+        Def("false"),
+        "True when the numbers are illustrative and not measured. Results that use them say so.",
+    ),
     f("source", Ty::Str, Opt, "Where the numbers come from."),
 ];
 
@@ -226,8 +253,18 @@ const SKIN: &[Field] = &[
 ];
 
 const ENVIRONMENT: &[Field] = &[
-    f("pipe_diameter", Ty::Qty(Dim::LENGTH, Range::above(0.0, 10.0)), Opt, "Inner diameter of a pipe the robot must fit (spiral pipe-fit check, in-pipe kinematics)."),
-    f("gravity", Ty::Qty(Dim::ACCELERATION, Range::above(0.0, 100.0)), Def(r#""9.81 m/s^2""#), "Gravitational acceleration g of eq 4.7."),
+    f(
+        "pipe_diameter",
+        Ty::Qty(Dim::LENGTH, Range::above(0.0, 10.0)),
+        Opt,
+        "Inner diameter of a pipe the robot must fit (spiral pipe-fit check, in-pipe kinematics).",
+    ),
+    f(
+        "gravity",
+        Ty::Qty(Dim::ACCELERATION, Range::above(0.0, 100.0)),
+        Def(r#""9.81 m/s^2""#),
+        "Gravitational acceleration g of eq 4.7.",
+    ),
 ];
 
 const PID: &[Field] = &[
@@ -241,15 +278,50 @@ pub const SENSORS: &[&str] = &["ASDXAVX100PGAA5"];
 
 const FIRMWARE: &[Field] = &[
     f("board", Ty::Enum(BOARDS), Def(r#""mega2560""#), "Microcontroller board."),
-    f("sensor", Ty::Enum(SENSORS), Def(r#""ASDXAVX100PGAA5""#), "Pressure sensor part number (sets the transfer function and the range)."),
-    f("valve_pins", Ty::List { item: &PIN_ITEM, min: 0, max: 16 }, Def("[]"), "PWM pins that drive the valve MOSFETs, one per air path, in path order."),
-    f("sensor_pins", Ty::List { item: &PIN_ITEM, min: 0, max: 16 }, Def("[]"), "Analog pins of the pressure sensors, one per valve, in path order."),
-    f("step_pins", Ty::List { item: &PIN_ITEM, min: 0, max: 32 }, Def("[]"), "Step pins of the stepper drivers (arm), one per cable."),
-    f("dir_pins", Ty::List { item: &PIN_ITEM, min: 0, max: 32 }, Def("[]"), "Direction pins of the stepper drivers (arm), one per cable."),
+    f(
+        "sensor",
+        Ty::Enum(SENSORS),
+        Def(r#""ASDXAVX100PGAA5""#),
+        "Pressure sensor part number (sets the transfer function and the range).",
+    ),
+    f(
+        "valve_pins",
+        Ty::List { item: &PIN_ITEM, min: 0, max: 16 },
+        Def("[]"),
+        "PWM pins that drive the valve MOSFETs, one per air path, in path order.",
+    ),
+    f(
+        "sensor_pins",
+        Ty::List { item: &PIN_ITEM, min: 0, max: 16 },
+        Def("[]"),
+        "Analog pins of the pressure sensors, one per valve, in path order.",
+    ),
+    f(
+        "step_pins",
+        Ty::List { item: &PIN_ITEM, min: 0, max: 32 },
+        Def("[]"),
+        "Step pins of the stepper drivers (arm), one per cable.",
+    ),
+    f(
+        "dir_pins",
+        Ty::List { item: &PIN_ITEM, min: 0, max: 32 },
+        Def("[]"),
+        "Direction pins of the stepper drivers (arm), one per cable.",
+    ),
     f("pid", Ty::Table(PID), Def("{}"), "PID gains of every pressure channel."),
-    f("loop_rate", Ty::Qty(Dim::FREQUENCY, Range::above(0.0, 10_000.0)), Def(r#""200 Hz""#), "Rate of the fixed-rate control loop."),
+    f(
+        "loop_rate",
+        Ty::Qty(Dim::FREQUENCY, Range::above(0.0, 10_000.0)),
+        Def(r#""200 Hz""#),
+        "Rate of the fixed-rate control loop.",
+    ),
     f("samples", Ty::Int { min: 4, max: 4096 }, Def("64"), "Table samples per waveform period."),
-    f("max_pressure", PRESSURE, Opt, "Highest setpoint the firmware may command; every setpoint is clamped to it. Required for pneumatic robots."),
+    f(
+        "max_pressure",
+        PRESSURE,
+        Opt,
+        "Highest setpoint the firmware may command; every setpoint is clamped to it. Required for pneumatic robots.",
+    ),
     f("baud", Ty::Int { min: 300, max: 2_000_000 }, Def("115200"), "Serial baud rate."),
 ];
 
@@ -269,13 +341,23 @@ const EXPORT: &[Field] = &[
 const POSE: &[Field] = &[
     f("name", Ty::Str, Req, "Name of the pose, used in model.json."),
     f("bend", Ty::List { item: &ANGLE_ITEM, min: 1, max: 50 }, Req, "Bend angle φ_b of each section, tail first."),
-    f("direction", Ty::List { item: &ANGLE_ITEM, min: 1, max: 50 }, Opt, "Bending-plane direction of each section; 0 when absent."),
+    f(
+        "direction",
+        Ty::List { item: &ANGLE_ITEM, min: 1, max: 50 },
+        Opt,
+        "Bending-plane direction of each section; 0 when absent.",
+    ),
 ];
 
 /// The top level of a design.
 pub const DESIGN: &[Field] = &[
     f("robot", Ty::Table(ROBOT), Req, "What the robot is."),
-    f("planar", Ty::Table(PLANAR), Opt, "Body of a planar traveling-wave snake (required when robot.family = \"planar\")."),
+    f(
+        "planar",
+        Ty::Table(PLANAR),
+        Opt,
+        "Body of a planar traveling-wave snake (required when robot.family = \"planar\").",
+    ),
     f("spiral", Ty::Table(SPIRAL), Opt, "Body of a spiral snake (required when robot.family = \"spiral\")."),
     f("arm", Ty::Table(ARM), Opt, "Body of a cable-driven arm (required when robot.family = \"arm\")."),
     f("material", Ty::Table(MATERIAL), Def("{}"), "Body material."),

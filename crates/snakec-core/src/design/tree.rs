@@ -71,10 +71,7 @@ impl Table {
 pub fn parse(file: FileId, text: &str) -> Result<Node, Vec<Diagnostic>> {
     let (doc, errors) = DeTable::parse_recoverable(text);
     if !errors.is_empty() {
-        return Err(errors
-            .iter()
-            .map(|e| syntax_error(file, text, e.message(), e.span()))
-            .collect());
+        return Err(errors.iter().map(|e| syntax_error(file, text, e.message(), e.span())).collect());
     }
     let span = Span::new(file, 0..text.len());
     Ok(Node { val: Val::Table(convert_table(file, doc.into_inner())), span })
@@ -83,8 +80,7 @@ pub fn parse(file: FileId, text: &str) -> Result<Node, Vec<Diagnostic>> {
 fn syntax_error(file: FileId, text: &str, message: &str, span: Option<std::ops::Range<usize>>) -> Diagnostic {
     let range = span.unwrap_or(text.len()..text.len());
     let first = message.lines().next().unwrap_or("invalid TOML").trim().to_string();
-    let mut d = Diagnostic::error(Code::Syntax, format!("invalid TOML: {first}"))
-        .at(Span::new(file, range), "here");
+    let mut d = Diagnostic::error(Code::Syntax, format!("invalid TOML: {first}")).at(Span::new(file, range), "here");
     d = d.hint("quantities are strings: write `amplitude = \"25 psi\"`; see `snakec explain E0001`");
     d
 }
@@ -159,10 +155,7 @@ pub fn parse_override(file: FileId, text: &str) -> Result<Override, Diagnostic> 
             node
         }
         // Not TOML: take the text as a string, so `--set waveform.amplitude=20psi` works.
-        Err(_) => Node {
-            val: Val::Str(raw.trim().to_string()),
-            span: Span::new(file, vstart..text.len()),
-        },
+        Err(_) => Node { val: Val::Str(raw.trim().to_string()), span: Span::new(file, vstart..text.len()) },
     };
     Ok(Override { path, value })
 }

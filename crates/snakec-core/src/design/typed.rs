@@ -97,9 +97,7 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
                         format!("[{other}] is given, but the robot's family is \"{}\"", family.as_str()),
                     )
                     .at(e.span.clone(), format!("not used by a {} robot", family.as_str()))
-                    .hint(format!(
-                        "remove [{other}], or set `robot.family = \"{other}\"` if that is what you meant"
-                    )),
+                    .hint(format!("remove [{other}], or set `robot.family = \"{other}\"` if that is what you meant")),
                 );
             }
         }
@@ -107,9 +105,12 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
     let family_span = robot.t.get("family").map(|c| c.span.clone()).unwrap_or(tree.span.clone());
     let Some(b) = root.sub(family.as_str()) else {
         diags.push(
-            Diagnostic::error(Code::FamilyMismatch, format!("a {} robot needs a [{}] table", family.as_str(), family.as_str()))
-                .at(family_span, "family chosen here")
-                .hint(format!("add a [{}] table; see docs/design-language.md", family.as_str())),
+            Diagnostic::error(
+                Code::FamilyMismatch,
+                format!("a {} robot needs a [{}] table", family.as_str(), family.as_str()),
+            )
+            .at(family_span, "family chosen here")
+            .hint(format!("add a [{}] table; see docs/design-language.md", family.as_str())),
         );
         return None;
     };
@@ -128,7 +129,9 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
                 .collect(),
             routing: match b.t.get("routing").map(|c| &c.v) {
                 Some(V::List(rows)) => Routing::Table(
-                    rows.iter().map(|r| Get::of(&wrap(r)).nums("r").into_iter().map(|x| x as usize).collect()).collect(),
+                    rows.iter()
+                        .map(|r| Get::of(&wrap(r)).nums("r").into_iter().map(|x| x as usize).collect())
+                        .collect(),
                 ),
                 _ => Routing::Auto,
             },
@@ -310,7 +313,11 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
         body_points: sim.int("body_points"),
         steps_per_period: sim.int("steps_per_period"),
         inertia: if sim.str("inertia") == "quasi-static" { Inertia::QuasiStatic } else { Inertia::Full },
-        friction_law: if sim.str("friction_law") == "max-dissipation" { FrictionLaw::MaxDissipation } else { FrictionLaw::Hu },
+        friction_law: if sim.str("friction_law") == "max-dissipation" {
+            FrictionLaw::MaxDissipation
+        } else {
+            FrictionLaw::Hu
+        },
         periods: sim.int("periods"),
     };
     let ex = root.sub("export")?;

@@ -172,10 +172,7 @@ pub fn parse_quantity(text: &str) -> Result<Quantity, QtyError> {
     if num_len == 0 {
         return Err(QtyError::NoNumber);
     }
-    let number: f64 = t[..num_len]
-        .replace('_', "")
-        .parse()
-        .map_err(|_| QtyError::NoNumber)?;
+    let number: f64 = t[..num_len].replace('_', "").parse().map_err(|_| QtyError::NoNumber)?;
     let rest = &t[num_len..];
     if rest.trim().is_empty() {
         return Err(QtyError::NoUnit);
@@ -184,10 +181,7 @@ pub fn parse_quantity(text: &str) -> Result<Quantity, QtyError> {
     let (scale, dim) = p.expr()?;
     p.skip_ws();
     if p.pos < p.s.len() {
-        return Err(QtyError::Malformed {
-            offset: p.base + p.pos,
-            what: format!("unexpected `{}`", &p.s[p.pos..]),
-        });
+        return Err(QtyError::Malformed { offset: p.base + p.pos, what: format!("unexpected `{}`", &p.s[p.pos..]) });
     }
     Ok(Quantity { si: number * scale, dim })
 }
@@ -287,10 +281,7 @@ impl UnitParser<'_> {
                 let r = self.expr()?;
                 self.skip_ws();
                 if self.peek() != Some(')') {
-                    return Err(QtyError::Malformed {
-                        offset: self.base + self.pos,
-                        what: "missing `)`".into(),
-                    });
+                    return Err(QtyError::Malformed { offset: self.base + self.pos, what: "missing `)`".into() });
                 }
                 self.pos += 1;
                 r
@@ -307,17 +298,13 @@ impl UnitParser<'_> {
                     .map_or(rest.len(), |(i, _)| i);
                 let name = &rest[..len];
                 self.pos += len;
-                let atom = ATOMS.iter().find(|a| a.names.contains(&name)).ok_or_else(|| {
-                    QtyError::UnknownUnit { unit: name.to_string(), offset: self.base + start }
-                })?;
+                let atom = ATOMS
+                    .iter()
+                    .find(|a| a.names.contains(&name))
+                    .ok_or_else(|| QtyError::UnknownUnit { unit: name.to_string(), offset: self.base + start })?;
                 (atom.scale, atom.dim)
             }
-            _ => {
-                return Err(QtyError::Malformed {
-                    offset: self.base + self.pos,
-                    what: "expected a unit".into(),
-                })
-            }
+            _ => return Err(QtyError::Malformed { offset: self.base + self.pos, what: "expected a unit".into() }),
         };
         if self.peek() == Some('^') {
             self.pos += 1;

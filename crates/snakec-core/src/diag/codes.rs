@@ -94,10 +94,7 @@ impl Code {
     /// Looks a code up by its printed form or its name.
     pub fn parse(s: &str) -> Option<Code> {
         let s = s.trim();
-        Code::ALL
-            .iter()
-            .copied()
-            .find(|c| c.as_str().eq_ignore_ascii_case(s) || c.name() == s)
+        Code::ALL.iter().copied().find(|c| c.as_str().eq_ignore_ascii_case(s) || c.name() == s)
     }
 }
 

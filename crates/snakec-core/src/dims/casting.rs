@@ -114,12 +114,14 @@ impl ChamberGeometry {
     pub fn incomplete_volume(&self) -> f64 {
         let rad = |d: f64| d.to_radians();
         rad(self.span_deg) * first_moment_x(&self.profile(self.r1 - self.wall, self.wall, 0.0, self.rim()))
-            - rad(self.span_deg - 2.0 * self.inset_deg()) * first_moment_x(&self.profile(self.r1, 0.0, self.wall, self.rim()))
+            - rad(self.span_deg - 2.0 * self.inset_deg())
+                * first_moment_x(&self.profile(self.r1, 0.0, self.wall, self.rim()))
     }
 
     /// Closed-form volume of the lid, mm³ (the port taken as a cylinder).
     pub fn lid_volume(&self) -> f64 {
-        self.span_deg.to_radians() * first_moment_x(&self.profile(self.r1 - self.wall, self.wall, self.rim(), self.length))
+        self.span_deg.to_radians()
+            * first_moment_x(&self.profile(self.r1 - self.wall, self.wall, self.rim(), self.length))
             - PI * PORT_RADIUS * PORT_RADIUS * self.wall
     }
 }

@@ -4,8 +4,8 @@
 //! the mesh emitter leaves that group out rather than write a broken or unprintable
 //! mesh. The other artifacts (air paths, models, firmware) are still built.
 
-use super::module::ModuleGeometry;
 use super::casting::{ArmGeometry, ChamberGeometry};
+use super::module::ModuleGeometry;
 use super::skin::{SkinGeometry, SCALE_GAP};
 use super::MIN_WALL_MM;
 use crate::design::{Body, Design};
@@ -70,21 +70,50 @@ pub fn problems(d: &Design) -> Vec<Problem> {
             } else {
                 if g.channel_z.len() > 1 && g.channel_gap() < MIN_WALL_MM {
                     let hint = "make the module taller, or the channels or walls thinner".to_string();
-                    thin(Group::Modules, "planar.module_height", "the wall between stacked air-path sockets", g.channel_gap(), MIN_WALL_MM, hint);
+                    thin(
+                        Group::Modules,
+                        "planar.module_height",
+                        "the wall between stacked air-path sockets",
+                        g.channel_gap(),
+                        MIN_WALL_MM,
+                        hint,
+                    );
                 }
                 if g.chamber_width() < MIN_WALL_MM {
-                    let hint = "make the module wider, use fewer bellow folds, or thinner walls or channels".to_string();
-                    thin(Group::Modules, "planar.module_width", "the narrowest chamber", g.chamber_width(), MIN_WALL_MM, hint);
+                    let hint =
+                        "make the module wider, use fewer bellow folds, or thinner walls or channels".to_string();
+                    thin(
+                        Group::Modules,
+                        "planar.module_width",
+                        "the narrowest chamber",
+                        g.chamber_width(),
+                        MIN_WALL_MM,
+                        hint,
+                    );
                 }
             }
             if let Some(skin) = &d.skin {
                 let s = SkinGeometry::from_design(p, skin);
                 if 0.25 * s.base < MIN_JET_FEATURE_MM {
                     let hint = format!("use base_thickness = \"{:.1} mm\" or more", 4.0 * MIN_JET_FEATURE_MM);
-                    thin(Group::Skin, "skin.base_thickness", "the skin base under the scale anchors", 0.25 * s.base, MIN_JET_FEATURE_MM, hint);
+                    thin(
+                        Group::Skin,
+                        "skin.base_thickness",
+                        "the skin base under the scale anchors",
+                        0.25 * s.base,
+                        MIN_JET_FEATURE_MM,
+                        hint,
+                    );
                 }
                 if s.thickness < 2.0 * MIN_JET_FEATURE_MM {
-                    thin(Group::Skin, "skin.scale_thickness", "a scale", s.thickness, 2.0 * MIN_JET_FEATURE_MM, "use a thicker scale".into());
+                    thin(
+                        Group::Skin,
+                        "skin.scale_thickness",
+                        "a scale",
+                        s.thickness,
+                        2.0 * MIN_JET_FEATURE_MM,
+                        "use a thicker scale".into(),
+                    );
                 }
                 let mut geometry = |path: &'static str, code: Code, message: String, hint: String| {
                     out.push(Problem { group: Group::Skin, code, path, message, hint });
@@ -107,7 +136,12 @@ pub fn problems(d: &Design) -> Vec<Problem> {
                 }
                 let count = s.per_row().saturating_mul(s.rows);
                 if s.per_row() == 0 {
-                    geometry("skin.length", Code::Geometry, "a scale is longer than the body".into(), "use smaller scales".into());
+                    geometry(
+                        "skin.length",
+                        Code::Geometry,
+                        "a scale is longer than the body".into(),
+                        "use smaller scales".into(),
+                    );
                 } else if count > MAX_SCALES {
                     geometry(
                         "skin.pitch",
@@ -125,11 +159,25 @@ pub fn problems(d: &Design) -> Vec<Problem> {
                 thin(Group::SpiralMolds, "spiral.wall_thickness", "the chamber wall", g.wall, MIN_WALL_MM, hint);
             } else if g.cavity_inner_width() < MIN_WALL_MM {
                 let hint = "widen chamber_span or chamber_inner_radius, or thin the wall".to_string();
-                thin(Group::SpiralMolds, "spiral.chamber_span", "the chamber cavity at its inner radius", g.cavity_inner_width(), MIN_WALL_MM, hint);
+                thin(
+                    Group::SpiralMolds,
+                    "spiral.chamber_span",
+                    "the chamber cavity at its inner radius",
+                    g.cavity_inner_width(),
+                    MIN_WALL_MM,
+                    hint,
+                );
             }
             let cavity = 0.7 * (g.r2 - g.r1);
             if cavity < MIN_WALL_MM {
-                thin(Group::SpiralMolds, "spiral.chamber_outer_radius", "the chamber cavity at a bellow fold", cavity, MIN_WALL_MM, "widen the annulus r1..r2".into());
+                thin(
+                    Group::SpiralMolds,
+                    "spiral.chamber_outer_radius",
+                    "the chamber cavity at a bellow fold",
+                    cavity,
+                    MIN_WALL_MM,
+                    "widen the annulus r1..r2".into(),
+                );
             }
             if g.r1 - g.wall < sp.tube_radius * 1e3 - 1e-9 {
                 out.push(Problem {

@@ -171,9 +171,8 @@ pub fn planar_map(p: &Planar, drive: &PressureDrive, routing: Vec<Vec<usize>>, s
                     let pressurized = (0..high.len()).filter(|&c| high[c]).map(|c| c + 1).collect();
                     let shape: Vec<i8> = (0..segs)
                         .map(|s| {
-                            let side_high = |side| {
-                                p.layout.iter().zip(&high).any(|(c, &h)| h && c.segment == s && c.side == side)
-                            };
+                            let side_high =
+                                |side| p.layout.iter().zip(&high).any(|(c, &h)| h && c.segment == s && c.side == side);
                             side_high(Side::Left) as i8 - side_high(Side::Right) as i8
                         })
                         .collect();
@@ -293,7 +292,11 @@ fn analyse(segments: &[SegmentWave], segs: usize, modules: usize) -> WaveAnalysi
         return verdict(step, false, "every module bends in phase: a standing, not a traveling, wave".into());
     }
     if (step.abs() - PI).abs() < 1e-6 {
-        return verdict(step, false, "neighbouring modules bend in antiphase: a standing wave with no direction".into());
+        return verdict(
+            step,
+            false,
+            "neighbouring modules bend in antiphase: a standing wave with no direction".into(),
+        );
     }
     verdict(
         step,
@@ -367,9 +370,7 @@ fn spiral(s: &Spiral, phase: Phase, kind: WaveKind) -> SpiralMap {
             Section {
                 index: i + 1,
                 path_angles: (0..3).map(|k| (TAU * k as f64 / 3.0 + twist).rem_euclid(TAU)).collect(),
-                orientation: (0..4)
-                    .map(|q| (sgn * TAU * q as f64 / 4.0 + twist).rem_euclid(TAU))
-                    .collect(),
+                orientation: (0..4).map(|q| (sgn * TAU * q as f64 / 4.0 + twist).rem_euclid(TAU)).collect(),
             }
         })
         .collect();

@@ -101,7 +101,6 @@ impl SpiralAllocation {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;

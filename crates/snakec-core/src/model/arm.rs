@@ -285,7 +285,8 @@ pub fn track(k: &Kin, tr: &Trajectory) -> (Vec<f64>, Vec<TrackPoint>, bool) {
         for _ in 0..SETTLING_LAPS {
             let (qs, _) = track_from(k, tr, q.clone());
             let end = qs[qs.len() - m..].to_vec();
-            let gap = bend_vectors(k, &q).iter().zip(bend_vectors(k, &end)).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let gap =
+                bend_vectors(k, &q).iter().zip(bend_vectors(k, &end)).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             q = end;
             if gap < 1e-9 {
                 break;
@@ -332,7 +333,8 @@ pub fn track_from(k: &Kin, tr: &Trajectory, mut q: Vec<f64>) -> (Vec<f64>, Vec<T
             let tj = t + h * j as f64;
             let (xd, vd) = target(tr, tj);
             let e = xd - k.tip(&q);
-            let dq = k.dls_step(&q, &(vd + e * gain), DAMPING) + k.null_space_part(&q, &(k.least_bend_gradient(&q) * relax));
+            let dq =
+                k.dls_step(&q, &(vd + e * gain), DAMPING) + k.null_space_part(&q, &(k.least_bend_gradient(&q) * relax));
             for (a, b) in q.iter_mut().zip(dq.iter()) {
                 *a += b * h;
             }
@@ -375,11 +377,7 @@ pub fn initial_guesses(k: &Kin, target: &Vector3<f64>) -> Vec<Vec<f64>> {
     let mut out = Vec::new();
     for bend in [0.05, 0.5] {
         for pattern in [[1.0, 1.0], [-1.0, 1.0], [1.0, -1.0]] {
-            out.push(
-                (0..k.sections)
-                    .flat_map(|i| [dir, pattern[(i > 0) as usize] * bend / k.length])
-                    .collect(),
-            );
+            out.push((0..k.sections).flat_map(|i| [dir, pattern[(i > 0) as usize] * bend / k.length]).collect());
         }
     }
     out
@@ -409,7 +407,11 @@ pub fn pose_bends(pose: &Pose, sections: usize) -> Vec<(f64, f64)> {
         .map(|s| {
             let b = pose.bend.get(s).copied().unwrap_or(0.0);
             let g = pose.direction.get(s).copied().unwrap_or(0.0);
-            if b < 0.0 { (-b, (g + PI).rem_euclid(TAU)) } else { (b, g.rem_euclid(TAU)) }
+            if b < 0.0 {
+                (-b, (g + PI).rem_euclid(TAU))
+            } else {
+                (b, g.rem_euclid(TAU))
+            }
         })
         .collect()
 }

@@ -65,7 +65,11 @@ impl std::fmt::Display for StaticsError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             StaticsError::TooCurved { bend } => {
-                write!(f, "a bend of {:.1} deg puts a cable at or past the centre of curvature (κ·d ≥ 1)", bend.to_degrees())
+                write!(
+                    f,
+                    "a bend of {:.1} deg puts a cable at or past the centre of curvature (κ·d ≥ 1)",
+                    bend.to_degrees()
+                )
             }
             StaticsError::TooLarge { bend } => {
                 write!(f, "a bend of {:.1} deg is beyond the half turn the statics cover", bend.to_degrees())
@@ -112,12 +116,24 @@ pub fn baseline_length(length: f64, d_i: f64, bend: f64) -> f64 {
 /// Δh = R_d(1 − cos α) − Δy·tan(u/2) is rewritten without cancellation as
 /// Δh = Δy·sin(θ_0/2)/(cos(α/2)·cos(u/2)), so that stiff bodies (large K_c, tiny θ_0)
 /// keep full precision.
-pub fn sunk_cable(p: &SectionParams, d_i: f64, bend: f64, force: f64, cable: usize) -> Result<CableState, StaticsError> {
+pub fn sunk_cable(
+    p: &SectionParams,
+    d_i: f64,
+    bend: f64,
+    force: f64,
+    cable: usize,
+) -> Result<CableState, StaticsError> {
     let kappa = bend / p.length;
     let alpha = 0.5 * bend;
     if bend.abs() < 1e-12 || force <= 0.0 {
         let kg = if bend.abs() < 1e-12 { 0.0 } else { kappa / (1.0 - kappa * d_i) };
-        return Ok(CableState { tension: 0.0, incident: 0.0, curvature: kg, length: baseline_length(p.length, d_i, bend), sink: 0.0 });
+        return Ok(CableState {
+            tension: 0.0,
+            incident: 0.0,
+            curvature: kg,
+            length: baseline_length(p.length, d_i, bend),
+            sink: 0.0,
+        });
     }
     let r_d = 1.0 / kappa - d_i;
     let dy = r_d * alpha.sin();
@@ -203,14 +219,14 @@ pub fn section_statics(p: &SectionParams, bend: f64, direction: f64) -> Result<V
             return Err(StaticsError::Unbalanced { direction });
         }
     }
-    (0..n)
-        .map(|i| sunk_cable(p, p.offset * cable_angle(i, n, direction).cos(), bend, forces[i], i))
-        .collect()
+    (0..n).map(|i| sunk_cable(p, p.offset * cable_angle(i, n, direction).cos(), bend, forces[i], i)).collect()
 }
 
 /// Eq 6.28 for every cable of a section.
 pub fn section_baseline(p: &SectionParams, bend: f64, direction: f64) -> Vec<f64> {
-    (0..p.cables).map(|i| baseline_length(p.length, p.offset * cable_angle(i, p.cables, direction).cos(), bend)).collect()
+    (0..p.cables)
+        .map(|i| baseline_length(p.length, p.offset * cable_angle(i, p.cables, direction).cos(), bend))
+        .collect()
 }
 
 #[cfg(test)]
@@ -235,7 +251,8 @@ mod tests {
         assert!((th - c.incident).abs() < 1e-9);
         // T = K_c/κ_g·{(1/κ_c − d)(1 − cos α) − (1 − cos(α − θ_0))/κ_g} (third line).
         let a = 0.5 * bend;
-        let t = p.k_c / c.curvature * ((1.0 / k - p.offset) * (1.0 - a.cos()) - (1.0 - (a - c.incident).cos()) / c.curvature);
+        let t = p.k_c / c.curvature
+            * ((1.0 / k - p.offset) * (1.0 - a.cos()) - (1.0 - (a - c.incident).cos()) / c.curvature);
         assert!((t - c.tension).abs() < 1e-9 * t);
         // The unloaded cables keep their baseline length.
         assert!((s[1].length - baseline_length(p.length, p.offset * (TAU / 3.0).cos(), bend)).abs() < 1e-15);

@@ -117,14 +117,21 @@ impl CableTimeline {
             Trajectory::Line { period, .. } => (*period, true, "line, out and back"),
         };
         let dt = t_path / (n - 1) as f64;
-        let vecs: Vec<Vec<(f64, f64)>> = track.samples.iter().map(|s| s.bends.iter().map(|&b| bend_vector(b)).collect()).collect();
-        let dist = |a: &[(f64, f64)], b: &[(f64, f64)]| a.iter().zip(b).map(|(p, q)| (p.0 - q.0).hypot(p.1 - q.1)).fold(0.0, f64::max);
+        let vecs: Vec<Vec<(f64, f64)>> =
+            track.samples.iter().map(|s| s.bends.iter().map(|&b| bend_vector(b)).collect()).collect();
+        let dist = |a: &[(f64, f64)], b: &[(f64, f64)]| {
+            a.iter().zip(b).map(|(p, q)| (p.0 - q.0).hypot(p.1 - q.1)).fold(0.0, f64::max)
+        };
         let return_s = if there_and_back {
             0.0
         } else {
             let gap = dist(&vecs[0], &vecs[n - 1]);
             let rate = vecs.windows(2).map(|w| dist(&w[0], &w[1]) / dt).fold(0.0, f64::max);
-            if gap > 1e-6 && rate > 0.0 { gap / rate } else { 0.0 }
+            if gap > 1e-6 && rate > 0.0 {
+                gap / rate
+            } else {
+                0.0
+            }
         };
         let period = if there_and_back { 2.0 * t_path } else { t_path + return_s };
         let mut lengths = vec![Vec::with_capacity(samples); arm.sections * arm.cables];
@@ -149,7 +156,9 @@ impl CableTimeline {
             bends.push(bd);
         }
         let ret = if return_s > 0.0 {
-            format!(" then {return_s:.2} s back to the lap's start configuration (the IK's configuration does not close)")
+            format!(
+                " then {return_s:.2} s back to the lap's start configuration (the IK's configuration does not close)"
+            )
         } else {
             String::new()
         };
@@ -177,7 +186,9 @@ impl CableTimeline {
             .iter()
             .map(|p| {
                 (0..arm.sections)
-                    .map(|k| bend_vector((p.bend.get(k).copied().unwrap_or(0.0), p.direction.get(k).copied().unwrap_or(0.0))))
+                    .map(|k| {
+                        bend_vector((p.bend.get(k).copied().unwrap_or(0.0), p.direction.get(k).copied().unwrap_or(0.0)))
+                    })
                     .collect()
             })
             .collect();
@@ -201,7 +212,10 @@ impl CableTimeline {
             lengths,
             steps_per_m: steps_per_m(arm),
             bends,
-            source: format!("Geometric baseline (eq 6.28) through the poses {} and back, over one cycle", names.join(" -> ")),
+            source: format!(
+                "Geometric baseline (eq 6.28) through the poses {} and back, over one cycle",
+                names.join(" -> ")
+            ),
             model: "baseline",
             path_s: d.waveform.period,
             return_s: 0.0,

@@ -41,7 +41,10 @@ const DEFAULT_E: f64 = 1.0e6;
 pub enum Piece {
     Straight(f64),
     /// A bending arc; `group` indexes the bends of [`Chain::bends_at`].
-    Arc { len: f64, group: usize },
+    Arc {
+        len: f64,
+        group: usize,
+    },
     /// A fixed rotation about the backbone between two pieces, rad.
     Twist(f64),
 }
@@ -330,7 +333,10 @@ fn arc(b: Bend, len: f64, u: f64) -> Isometry3<f64> {
     let (x, y) = if th.abs() < 1e-9 { (u, 0.5 * k * u * u) } else { (th.sin() / k, (1.0 - th.cos()) / k) };
     let p = Vector3::new(x, 0.0, 0.0) + d * y;
     let axis = Vector3::x().cross(&d);
-    Isometry3::from_parts(Translation3::from(p), UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), th))
+    Isometry3::from_parts(
+        Translation3::from(p),
+        UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(axis), th),
+    )
 }
 
 /// Length of arc `group` (1 m if absent, which a built chain never asks for).
@@ -443,9 +449,8 @@ pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<
     };
 
     // The poses over which the shape error is measured.
-    let mut poses: Vec<Vec<Bend>> = (0..ERROR_SAMPLES)
-        .map(|i| bends_at(&drive, i as f64 * period_of(&drive) / ERROR_SAMPLES as f64))
-        .collect();
+    let mut poses: Vec<Vec<Bend>> =
+        (0..ERROR_SAMPLES).map(|i| bends_at(&drive, i as f64 * period_of(&drive) / ERROR_SAMPLES as f64)).collect();
     if let Drive::Still { groups } = &drive {
         // An undriven arm: measure at a quarter-turn bend of every section.
         poses = vec![(0..*groups).map(|_| Bend { angle: PI / 2.0, dir: 0.0 }).collect()];
@@ -594,7 +599,8 @@ pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<
         let k_eq = a.k_b / (a.section_length * a.cable_offset.powi(2));
         tendon_kp = 10.0 * k_eq;
         tendon_force = 10.0 * a.k_b * (PI / 2.0) / (a.section_length * a.cable_offset);
-        limitations.push("URDF has no tendons: the cable routing is in cables.json and only the MJCF pulls the cables".into());
+        limitations
+            .push("URDF has no tendons: the cable routing is in cables.json and only the MJCF pulls the cables".into());
         limitations.push("cable sinking into the soft body (K_c, eq 6.11) is not modelled: tendons follow the geometric baseline (eq 6.28)".into());
     }
     // Spiral and planar: sites at every arc's midpoint and start, for the tests.
@@ -672,7 +678,13 @@ fn nice_step(dt: f64) -> f64 {
     let e = dt.log10().floor();
     let base = 10f64.powf(e);
     let m = dt / base;
-    let n = if m >= 5.0 { 5.0 } else if m >= 2.0 { 2.0 } else { 1.0 };
+    let n = if m >= 5.0 {
+        5.0
+    } else if m >= 2.0 {
+        2.0
+    } else {
+        1.0
+    };
     n * base
 }
 
@@ -690,13 +702,16 @@ pub fn floor_friction(d: &Design) -> (f64, f64, Vec<String>) {
         ));
     }
     if f.placeholder {
-        notes.push("floor friction comes from the snakeskin model, whose mu table is marked as placeholder data".into());
+        notes
+            .push("floor friction comes from the snakeskin model, whose mu table is marked as placeholder data".into());
     }
     if matches!(d.body, Body::Planar(_)) {
         notes.push("MuJoCo's elliptic friction cone applies the law of maximum dissipation, not eq 4.7 as written: compare it with the serpentine model under simulation.friction_law = \"max-dissipation\"".into());
         notes.push("MuJoCo's soft contacts make the crawling speed depend on the contact time constant (solref) and the time step (snake6, lag: 0.062 m/s at the 1 ms step, 0.068 at 0.2 ms, 0.052 with solref 5 ms instead of 20 ms; lead: 0.090 m/s, although the serpentine model mirrors lag exactly); the direction of travel does not".into());
     }
-    notes.push("URDF has no anisotropic friction: PyBullet needs changeDynamics(anisotropicFriction) at run time".into());
+    notes.push(
+        "URDF has no anisotropic friction: PyBullet needs changeDynamics(anisotropicFriction) at run time".into(),
+    );
     notes.push("URDF carries no joint damping (PyBullet integrates it explicitly, unstable for these light links); the MJCF has it".into());
     (0.5 * (f.mu_f + f.mu_b), f.mu_t, notes)
 }
@@ -714,7 +729,12 @@ struct Section {
 impl Section {
     fn disc(r: f64, density: f64) -> Section {
         let area = PI * r * r;
-        Section { mass_per_len: density * area, jyy: density * area * r * r / 4.0, jzz: density * area * r * r / 4.0, radius: r }
+        Section {
+            mass_per_len: density * area,
+            jyy: density * area * r * r / 4.0,
+            jzz: density * area * r * r / 4.0,
+            radius: r,
+        }
     }
 }
 
@@ -896,12 +916,18 @@ fn assemble(pieces: &[Piece], k: usize, three_d: bool, sect: &Section, ei: f64) 
             } else if i % 2 == 0 {
                 (
                     JointKind::ZY,
-                    vec![Hinge { name: format!("{name}z"), axis: [0.0, 0.0, 1.0] }, Hinge { name: format!("{name}y"), axis: [0.0, 1.0, 0.0] }],
+                    vec![
+                        Hinge { name: format!("{name}z"), axis: [0.0, 0.0, 1.0] },
+                        Hinge { name: format!("{name}y"), axis: [0.0, 1.0, 0.0] },
+                    ],
                 )
             } else {
                 (
                     JointKind::YZ,
-                    vec![Hinge { name: format!("{name}y"), axis: [0.0, 1.0, 0.0] }, Hinge { name: format!("{name}z"), axis: [0.0, 0.0, 1.0] }],
+                    vec![
+                        Hinge { name: format!("{name}y"), axis: [0.0, 1.0, 0.0] },
+                        Hinge { name: format!("{name}z"), axis: [0.0, 0.0, 1.0] },
+                    ],
                 )
             };
             Joint { link: i + 1, group, kind, hinges, l, stiffness: ei / l, damping: 0.0, armature: 0.0, range: 0.0 }
@@ -946,7 +972,8 @@ mod tests {
     #[test]
     fn shape_error_shrinks_like_one_over_k_squared() {
         // One arc of 40 mm bent by 0.4 rad: the midpoint-rule chain's error is O(l²κ).
-        let pieces = vec![Piece::Arc { len: 0.04, group: 0 }, Piece::Straight(0.004), Piece::Arc { len: 0.04, group: 1 }];
+        let pieces =
+            vec![Piece::Arc { len: 0.04, group: 0 }, Piece::Straight(0.004), Piece::Arc { len: 0.04, group: 1 }];
         let pose = vec![vec![Bend { angle: 0.4, dir: PI }, Bend { angle: -0.4, dir: PI }]];
         let e: Vec<f64> = [1, 2, 4, 8]
             .iter()
@@ -966,7 +993,12 @@ mod tests {
 
     #[test]
     fn a_straight_chain_has_no_error_and_exact_length() {
-        let pieces = vec![Piece::Straight(0.005), Piece::Arc { len: 0.1, group: 0 }, Piece::Twist(1.0), Piece::Arc { len: 0.1, group: 1 }];
+        let pieces = vec![
+            Piece::Straight(0.005),
+            Piece::Arc { len: 0.1, group: 0 },
+            Piece::Twist(1.0),
+            Piece::Arc { len: 0.1, group: 1 },
+        ];
         let (links, joints) = assemble(&pieces, 3, true, &sect(), 1e-3);
         let total: f64 = links.iter().map(|l| l.length).sum();
         assert!((total - 0.205).abs() < 1e-12);

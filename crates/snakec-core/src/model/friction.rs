@@ -219,7 +219,15 @@ pub struct GroundFriction {
 
 pub fn ground(d: &crate::design::Design) -> GroundFriction {
     match d.skin.as_ref().and_then(build) {
-        Some(s) => GroundFriction { mu_f: s.mu_f, mu_b: s.mu_b, mu_t: s.mu_t, source: "skin", placeholder: s.placeholder },
-        None => GroundFriction { mu_f: d.friction.mu_f, mu_b: d.friction.mu_b, mu_t: d.friction.mu_t, source: "design", placeholder: false },
+        Some(s) => {
+            GroundFriction { mu_f: s.mu_f, mu_b: s.mu_b, mu_t: s.mu_t, source: "skin", placeholder: s.placeholder }
+        }
+        None => GroundFriction {
+            mu_f: d.friction.mu_f,
+            mu_b: d.friction.mu_b,
+            mu_t: d.friction.mu_t,
+            source: "design",
+            placeholder: false,
+        },
     }
 }

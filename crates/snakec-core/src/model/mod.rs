@@ -3,14 +3,14 @@
 
 pub mod airpath;
 pub mod allocation;
-pub mod cable_steps;
-pub mod navigation;
-pub mod serpentine;
-pub mod chain;
 pub mod arm;
 pub mod cable;
+pub mod cable_steps;
+pub mod chain;
 pub mod friction;
+pub mod navigation;
 pub mod pcc;
+pub mod serpentine;
 pub mod spiral;
 pub mod sweep;
 pub mod waveform;

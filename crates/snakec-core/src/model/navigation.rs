@@ -183,8 +183,15 @@ impl NavEnv {
     pub fn new(cfg: NavConfig) -> Self {
         let (layout, rows) = table_2_1();
         let chamber_paths: Vec<Vec<usize>> = (0..cfg.modules).map(|m| rows[m % rows.len()].clone()).collect();
-        let coupling =
-            PressureCoupling::new(&layout, &chamber_paths, 4, cfg.module_length, cfg.link_length, cfg.k_b, cfg.elements);
+        let coupling = PressureCoupling::new(
+            &layout,
+            &chamber_paths,
+            4,
+            cfg.module_length,
+            cfg.link_length,
+            cfg.k_b,
+            cfg.elements,
+        );
         let curvature =
             NavCurvature { coupling, p_m: cfg.p_m, period: cfg.period, t0: 0.0, c: 1.0, b_pre: [0.0; 4], b: [0.0; 4] };
         let params = Params {
@@ -199,7 +206,8 @@ impl NavEnv {
             delta_rel: 1e-3,
         };
         let sim = Serpentine::new(params, curvature, cfg.elements);
-        let mut env = NavEnv { cfg, sim, target: [0.0, 0.5], hist: [[0.0; 2]; 2], dl0: 1.0, done: false, start: [0.0; 2] };
+        let mut env =
+            NavEnv { cfg, sim, target: [0.0, 0.5], hist: [[0.0; 2]; 2], dl0: 1.0, done: false, start: [0.0; 2] };
         env.reset([0.0, 0.5]);
         env
     }

@@ -180,7 +180,10 @@ impl PressureCoupling {
         for (m, row) in chamber_paths.iter().enumerate() {
             let start = m as f64 * (module_length + link_length);
             for j in 0..segs {
-                let (a, b) = (start + j as f64 * module_length / segs as f64, start + (j + 1) as f64 * module_length / segs as f64);
+                let (a, b) = (
+                    start + j as f64 * module_length / segs as f64,
+                    start + (j + 1) as f64 * module_length / segs as f64,
+                );
                 // Elements overlapping [a, b] get the overlap fraction of this segment.
                 let first = ((a / ds).floor() as usize).min(elements - 1);
                 let last = ((b / ds).ceil() as usize).min(elements);
@@ -539,7 +542,8 @@ impl<C: Curvature> Serpentine<C> {
                 let dhv = 0.5 * d2 * ih * ih * ih;
                 (p.mu_b + (p.mu_f - p.mu_b) * hv, (p.mu_f - p.mu_b) * dhv)
             };
-            let [ft, fnn, dft_dat, dft_dan, dfn_dat, dfn_dan] = local_friction(p.law, g, mu_l, dmu_l, p.mu_t, at, an, d2_law);
+            let [ft, fnn, dft_dat, dft_dan, dfn_dat, dfn_dan] =
+                local_friction(p.law, g, mu_l, dmu_l, p.mu_t, at, an, d2_law);
             // Back to body-frame xy: f = ft·t + fn·n, t = (c, s), n = (−s, c).
             let fx = ft * c - fnn * s;
             let fy = ft * s + fnn * c;
@@ -665,7 +669,9 @@ impl<C: Curvature> Serpentine<C> {
         let guess = [s0.vb[0], s0.vb[1], s0.omega];
         let z1 = self.quasi_static_at(s0.t, guess);
         // Newton guesses extrapolated from the previous step's start.
-        let lin = |a: [f64; 3], b: [f64; 3], f: f64| [a[0] + f * (a[0] - b[0]), a[1] + f * (a[1] - b[1]), a[2] + f * (a[2] - b[2])];
+        let lin = |a: [f64; 3], b: [f64; 3], f: f64| {
+            [a[0] + f * (a[0] - b[0]), a[1] + f * (a[1] - b[1]), a[2] + f * (a[2] - b[2])]
+        };
         let g2 = self.prev_z.map_or(z1, |p| lin(z1, p, 0.5));
         let z2 = self.quasi_static_at(s0.t + 0.5 * dt, g2);
         let z4 = self.quasi_static_at(s0.t + dt, lin(z2, z1, 1.0));
@@ -738,7 +744,8 @@ impl<C: Curvature> Serpentine<C> {
                 }
             }
         };
-        self.prev_step = Some(Prev { dt, x: s0.x, y: s0.y, heading: s0.heading, v: v0, omega: s0.omega, ang_mom: s0.ang_mom });
+        self.prev_step =
+            Some(Prev { dt, x: s0.x, y: s0.y, heading: s0.heading, v: v0, omega: s0.omega, ang_mom: s0.ang_mom });
     }
 
     /// One BDF2 step in the lab frame: solves for w = (V₁, Ω₁) with
@@ -775,10 +782,7 @@ impl<C: Curvature> Serpentine<C> {
             // ∂G/∂θ with G = R F_b(Rᵀ V): R (Jr F_b − M_V Jr V_b), Jr v = (−v_y, v_x).
             let jf = [-b.f[1], b.f[0]];
             let jv = [-vb[1], vb[0]];
-            let inner = [
-                jf[0] - (mv[0][0] * jv[0] + mv[0][1] * jv[1]),
-                jf[1] - (mv[1][0] * jv[0] + mv[1][1] * jv[1]),
-            ];
+            let inner = [jf[0] - (mv[0][0] * jv[0] + mv[0][1] * jv[1]), jf[1] - (mv[1][0] * jv[0] + mv[1][1] * jv[1])];
             let dg_dth = rot(cs, sn, inner);
             let mo = rot(cs, sn, [b.jac[0][2], b.jac[1][2]]);
             // τ_V·Rᵀ and τ_V·(−Jr V_b).
@@ -880,7 +884,8 @@ impl<C: Curvature> Serpentine<C> {
 // Gaussian elimination reads best with explicit row and column indices.
 #[allow(clippy::needless_range_loop)]
 fn solve3(a: &[[f64; 3]; 3], b: &[f64; 3]) -> Option<[f64; 3]> {
-    let mut m = [[a[0][0], a[0][1], a[0][2], b[0]], [a[1][0], a[1][1], a[1][2], b[1]], [a[2][0], a[2][1], a[2][2], b[2]]];
+    let mut m =
+        [[a[0][0], a[0][1], a[0][2], b[0]], [a[1][0], a[1][1], a[1][2], b[1]], [a[2][0], a[2][1], a[2][2], b[2]]];
     for col in 0..3 {
         let piv = (col..3).max_by(|&i, &j| m[i][col].abs().total_cmp(&m[j][col].abs()))?;
         if m[piv][col].abs() < 1e-300 {
@@ -1087,7 +1092,17 @@ mod tests {
     use super::*;
 
     fn params(mu: (f64, f64, f64), inertia: Inertia) -> Params {
-        Params { length: 1.0, period: 1.0, mu_f: mu.0, mu_b: mu.1, mu_t: mu.2, gravity: 9.81, inertia, law: FrictionLaw::Hu, delta_rel: 1e-3 }
+        Params {
+            length: 1.0,
+            period: 1.0,
+            mu_f: mu.0,
+            mu_b: mu.1,
+            mu_t: mu.2,
+            gravity: 9.81,
+            inertia,
+            law: FrictionLaw::Hu,
+            delta_rel: 1e-3,
+        }
     }
 
     #[test]
@@ -1108,7 +1123,11 @@ mod tests {
                 let (fm, _) = sim.friction_and_jacobian(0.17, zm);
                 for r in 0..3 {
                     let fd = (fp[r] - fm[r]) / (2.0 * h);
-                    assert!((fd - jac[r][c]).abs() <= 1e-5 * (1.0 + fd.abs()), "{law:?}: J[{r}][{c}] = {} vs fd {fd}", jac[r][c]);
+                    assert!(
+                        (fd - jac[r][c]).abs() <= 1e-5 * (1.0 + fd.abs()),
+                        "{law:?}: J[{r}][{c}] = {} vs fd {fd}",
+                        jac[r][c]
+                    );
                 }
             }
         }

@@ -17,7 +17,7 @@
 
 use super::pcc::{arc_xy, homogeneous, rot_x, rotation, translation};
 use crate::design::{Design, Handedness, Phase, Spiral};
-use nalgebra::{Matrix3, Matrix4, UnitQuaternion, Unit, Vector3};
+use nalgebra::{Matrix3, Matrix4, Unit, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
 /// Geometry of one section's chambers for eq 5.2-5.7.
@@ -297,13 +297,10 @@ pub fn global_frame(theta: f64, gamma: f64, l: f64) -> (Vec<Vector3<f64>>, Globa
     };
     // Eq 5.20: section starts P1..P3 in Σ_inte, on its YOZ plane.
     let p: Vec<Vector3<f64>> = frames[..3].iter().map(|f| r_inte * translation(f)).collect();
-    let o_inte = circle_centre_yz(&p).unwrap_or_else(|| Vector3::new(0.0, 0.5 * (p[0].y + p[1].y), 0.5 * (p[0].z + p[1].z)));
+    let o_inte =
+        circle_centre_yz(&p).unwrap_or_else(|| Vector3::new(0.0, 0.5 * (p[0].y + p[1].y), 0.5 * (p[0].z + p[1].z)));
     // g_y points from O_g to the origin of Σ_{0,s}.
-    let g_y_inte = if o_inte.norm() > 1e-12 {
-        -o_inte / o_inte.norm()
-    } else {
-        Vector3::y()
-    };
+    let g_y_inte = if o_inte.norm() > 1e-12 { -o_inte / o_inte.norm() } else { Vector3::y() };
     let g_x_inte = Vector3::x();
     let g_z_inte = g_x_inte.cross(&g_y_inte);
     let back = r_inte.transpose();
@@ -402,7 +399,8 @@ pub fn properties(shape: &Shape, sections: usize) -> [(f64, f64); 3] {
     };
     let z: Vec<f64> = (0..sections).map(|i| (rotation(&shape.frames[i]) * Vector3::z()).dot(&g)).collect();
     let t: Vec<f64> = (0..sections).map(|i| shape.tangents[i].dot(&g)).collect();
-    let tt: Vec<f64> = (0..sections.saturating_sub(1).max(1)).map(|i| shape.tangents[i].dot(&shape.tangents[i + 1])).collect();
+    let tt: Vec<f64> =
+        (0..sections.saturating_sub(1).max(1)).map(|i| shape.tangents[i].dot(&shape.tangents[i + 1])).collect();
     [spread(z), spread(t), spread(tt)]
 }
 
@@ -451,7 +449,12 @@ pub fn flexural_rigidity(d: &Design, s: &Spiral) -> Option<f64> {
 pub fn pipe_fit(d: &Design, s: &Spiral) -> Option<PipeFit> {
     let dia = d.environment.pipe_diameter?;
     let r_enc = encapsulating_radius(d.waveform.bend.unwrap_or(0.0), signed_twist(s), s.section_length, s.radius);
-    Some(PipeFit { diameter: dia, fits: 2.0 * s.radius < dia, touches: r_enc >= dia / 2.0, interference: r_enc - dia / 2.0 })
+    Some(PipeFit {
+        diameter: dia,
+        fits: 2.0 * s.radius < dia,
+        touches: r_enc >= dia / 2.0,
+        interference: r_enc - dia / 2.0,
+    })
 }
 
 pub fn build(d: &Design, s: &Spiral) -> SpiralModel {
@@ -470,10 +473,12 @@ pub fn build(d: &Design, s: &Spiral) -> SpiralModel {
     let encapsulation = encapsulation(&shape, s.sections, l, s.radius);
     let properties = properties(&shape, s.sections);
     let pipe = pipe_fit(d, s);
-    let r_vs_bend = (0..=36).map(|k| {
-        let b = (k as f64 * 5.0).to_radians();
-        (b, encapsulating_radius(b, gamma, l, s.radius))
-    }).collect();
+    let r_vs_bend = (0..=36)
+        .map(|k| {
+            let b = (k as f64 * 5.0).to_radians();
+            (b, encapsulating_radius(b, gamma, l, s.radius))
+        })
+        .collect();
     SpiralModel {
         sections: s.sections,
         section_length: l,

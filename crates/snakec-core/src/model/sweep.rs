@@ -78,16 +78,52 @@ pub enum Metric {
 
 /// (metric, name, unit, family or None for any design with a skin, description).
 pub const METRICS: &[(Metric, &str, &str, Option<Family>, &str)] = &[
-    (Metric::EncapsulatingRadius, "encapsulating_radius", "m", Some(Family::Spiral), "radius R of the encapsulating cylinder, eq 5.25"),
+    (
+        Metric::EncapsulatingRadius,
+        "encapsulating_radius",
+        "m",
+        Some(Family::Spiral),
+        "radius R of the encapsulating cylinder, eq 5.25",
+    ),
     (Metric::Pitch, "pitch", "m", Some(Family::Spiral), "axial length of one turn of the spiral"),
-    (Metric::PipeSpeed, "pipe_speed", "m/s", Some(Family::Spiral), "speed along a pipe, eq 5.27 (negative for the lead drive)"),
-    (Metric::TravelAngle, "travel_angle", "rad", Some(Family::Spiral), "angle between the tail tangent and the central axis, eq 5.26"),
-    (Metric::PipeInterference, "pipe_interference", "m", Some(Family::Spiral), "R minus the pipe radius (negative: no wall contact)"),
+    (
+        Metric::PipeSpeed,
+        "pipe_speed",
+        "m/s",
+        Some(Family::Spiral),
+        "speed along a pipe, eq 5.27 (negative for the lead drive)",
+    ),
+    (
+        Metric::TravelAngle,
+        "travel_angle",
+        "rad",
+        Some(Family::Spiral),
+        "angle between the tail tangent and the central axis, eq 5.26",
+    ),
+    (
+        Metric::PipeInterference,
+        "pipe_interference",
+        "m",
+        Some(Family::Spiral),
+        "R minus the pipe radius (negative: no wall contact)",
+    ),
     (Metric::TipX, "tip_x", "m", Some(Family::Arm), "tip x of the first [[poses]] entry, eq 6.23"),
     (Metric::TipY, "tip_y", "m", Some(Family::Arm), "tip y of the first pose"),
     (Metric::TipZ, "tip_z", "m", Some(Family::Arm), "tip z of the first pose"),
-    (Metric::CableContraction, "cable_contraction", "m", Some(Family::Arm), "largest cable contraction L - l of the first pose, immersed-cable statics"),
-    (Metric::CableContractionBaseline, "cable_contraction_baseline", "m", Some(Family::Arm), "the same under the geometric baseline, eq 6.28"),
+    (
+        Metric::CableContraction,
+        "cable_contraction",
+        "m",
+        Some(Family::Arm),
+        "largest cable contraction L - l of the first pose, immersed-cable statics",
+    ),
+    (
+        Metric::CableContractionBaseline,
+        "cable_contraction_baseline",
+        "m",
+        Some(Family::Arm),
+        "the same under the geometric baseline, eq 6.28",
+    ),
     (Metric::SkinAnisotropy, "skin_anisotropy", "1", None, "orthotropic friction anisotropy of the skin, eq 3.13/3.14"),
     (Metric::MuF, "mu_f", "1", None, "effective forward friction of the skin"),
     (Metric::MuB, "mu_b", "1", None, "effective backward friction of the skin"),
@@ -131,9 +167,16 @@ pub fn compute(m: Metric, d: &Design) -> Option<f64> {
             let theta = d.waveform.bend.unwrap_or(0.0);
             let gamma = spiral::signed_twist(s);
             match m {
-                Metric::EncapsulatingRadius => Some(spiral::encapsulating_radius(theta, gamma, s.section_length, s.radius)),
+                Metric::EncapsulatingRadius => {
+                    Some(spiral::encapsulating_radius(theta, gamma, s.section_length, s.radius))
+                }
                 Metric::Pitch => Some(spiral::pitch(&spiral::screw(theta, gamma, s.section_length))),
-                Metric::PipeSpeed => Some(spiral::pipe_speed(&spiral::screw(theta, gamma, s.section_length), s.radius, d.waveform.period, d.waveform.phase)),
+                Metric::PipeSpeed => Some(spiral::pipe_speed(
+                    &spiral::screw(theta, gamma, s.section_length),
+                    s.radius,
+                    d.waveform.period,
+                    d.waveform.phase,
+                )),
                 Metric::TravelAngle => Some(spiral::travel_angle(&spiral::screw(theta, gamma, s.section_length))),
                 Metric::PipeInterference => d
                     .environment
@@ -164,7 +207,12 @@ pub fn compute(m: Metric, d: &Design) -> Option<f64> {
         (Body::Arm(a), Metric::CableContractionBaseline) => {
             let p = arm::params(a);
             let pose = first_pose(d, a.sections);
-            Some(pose.iter().flat_map(|&(b, g)| cable::section_baseline(&p, b, g)).map(|l| a.section_length - l).fold(0.0, f64::max))
+            Some(
+                pose.iter()
+                    .flat_map(|&(b, g)| cable::section_baseline(&p, b, g))
+                    .map(|l| a.section_length - l)
+                    .fold(0.0, f64::max),
+            )
         }
         _ => skin_metric(m, d),
     }
@@ -284,7 +332,8 @@ fn parts(path: &str) -> Vec<String> {
 fn field_kind(path: &str) -> Result<FieldKind, String> {
     let ps = parts(path);
     let names: Vec<&str> = ps.iter().filter(|p| p.parse::<usize>().is_err()).map(String::as_str).collect();
-    let f = spec::lookup(&names).ok_or_else(|| format!("`{path}` is not a field of the design language (see `snakec schema`)"))?;
+    let f = spec::lookup(&names)
+        .ok_or_else(|| format!("`{path}` is not a field of the design language (see `snakec schema`)"))?;
     let mut ty = &f.ty;
     // An index into a list selects its item type.
     if ps.last().is_some_and(|p| p.parse::<usize>().is_ok()) {
@@ -349,25 +398,41 @@ pub fn resolve_path(name: &str, family: Family) -> Result<String, String> {
 /// Parses `dotted.path=START..END:STEP`, the three values with units where the field
 /// has a dimension. A bare field name is resolved with [`resolve_path`].
 pub fn parse_axis(spec_text: &str, family: Family) -> Result<Axis, String> {
-    let (path, range) = spec_text.split_once('=').ok_or_else(|| format!("`{spec_text}`: expected PATH=START..END:STEP"))?;
+    let (path, range) =
+        spec_text.split_once('=').ok_or_else(|| format!("`{spec_text}`: expected PATH=START..END:STEP"))?;
     let path = resolve_path(path.trim(), family)?;
     if let Some(first) = parts(&path).first() {
         if spec::FAMILIES.contains(&first.as_str()) && first != family.as_str() {
-            return Err(format!("`{path}` is a field of {first} robots, and this design is a {} robot", family.as_str()));
+            return Err(format!(
+                "`{path}` is a field of {first} robots, and this design is a {} robot",
+                family.as_str()
+            ));
         }
     }
     let (start, rest) = range.split_once("..").ok_or_else(|| format!("`{spec_text}`: expected START..END:STEP"))?;
-    let (end, step) = rest.rsplit_once(':').ok_or_else(|| format!("`{spec_text}`: expected START..END:STEP, the step after `:`"))?;
+    let (end, step) =
+        rest.rsplit_once(':').ok_or_else(|| format!("`{spec_text}`: expected START..END:STEP, the step after `:`"))?;
     let kind = field_kind(&path)?;
     let value = |t: &str, what: &str| -> Result<f64, String> {
         let t = t.trim();
         match kind {
-            FieldKind::Int => t.parse::<i64>().map(|n| n as f64).map_err(|_| format!("{what} `{t}` of `{path}` must be a whole number")),
-            FieldKind::Num(_) => t.parse::<f64>().map_err(|_| format!("{what} `{t}` of `{path}` must be a plain number")),
+            FieldKind::Int => t
+                .parse::<i64>()
+                .map(|n| n as f64)
+                .map_err(|_| format!("{what} `{t}` of `{path}` must be a whole number")),
+            FieldKind::Num(_) => {
+                t.parse::<f64>().map_err(|_| format!("{what} `{t}` of `{path}` must be a plain number"))
+            }
             FieldKind::Qty(dim, _) => match units::parse_quantity(t) {
                 Ok(q) if q.dim == dim => Ok(q.si),
-                Ok(q) => Err(format!("{what} `{t}` of `{path}` is in {}, but the field is {}", q.dim.si_unit(), dim.describe())),
-                Err(units::QtyError::NoUnit) => Err(format!("{what} `{t}` of `{path}` needs a unit, e.g. `{t}{}`", dim.example_unit())),
+                Ok(q) => Err(format!(
+                    "{what} `{t}` of `{path}` is in {}, but the field is {}",
+                    q.dim.si_unit(),
+                    dim.describe()
+                )),
+                Err(units::QtyError::NoUnit) => {
+                    Err(format!("{what} `{t}` of `{path}` needs a unit, e.g. `{t}{}`", dim.example_unit()))
+                }
                 Err(_) => Err(format!("{what} `{t}` of `{path}` is not a quantity, e.g. `5{}`", dim.example_unit())),
             },
         }
@@ -421,7 +486,14 @@ pub struct Stats {
 }
 
 impl Plan {
-    pub fn new(mut sources: Sources, file: FileId, overrides: Vec<FileId>, base: Design, mut axes: Vec<Axis>, metrics: Vec<Metric>) -> Plan {
+    pub fn new(
+        mut sources: Sources,
+        file: FileId,
+        overrides: Vec<FileId>,
+        base: Design,
+        mut axes: Vec<Axis>,
+        metrics: Vec<Metric>,
+    ) -> Plan {
         // Each --vary is a pseudo-file, so that a range error can point into it.
         for a in axes.iter_mut() {
             let id = sources.add("--vary", a.text.clone());
@@ -490,7 +562,13 @@ impl Plan {
 
     /// Evaluates rows `range` into CSV text, with the grid values and metric values
     /// handed to `sink` (for plots) when given.
-    pub fn rows(&self, range: std::ops::Range<u64>, out: &mut String, mut sink: Option<&mut Vec<f64>>, first_error: &mut Option<Vec<Diagnostic>>) -> Stats {
+    pub fn rows(
+        &self,
+        range: std::ops::Range<u64>,
+        out: &mut String,
+        mut sink: Option<&mut Vec<f64>>,
+        first_error: &mut Option<Vec<Diagnostic>>,
+    ) -> Stats {
         // Rows go in blocks: first every point of the block is validated and evaluated,
         // then the block is formatted, so that the model's arithmetic of neighbouring
         // points can overlap in the CPU. A metric without a value is stored as NaN.
@@ -603,8 +681,12 @@ impl Plan {
             ok &= in_range;
             let set = match a.setter {
                 Some(Setter::Field(f)) => f(d, v),
-                Some(Setter::PoseBend(i, j)) => d.poses.get_mut(i).and_then(|p| p.bend.get_mut(j)).map(|x| *x = v).is_some(),
-                Some(Setter::PoseDirection(i, j)) => d.poses.get_mut(i).and_then(|p| p.direction.get_mut(j)).map(|x| *x = v).is_some(),
+                Some(Setter::PoseBend(i, j)) => {
+                    d.poses.get_mut(i).and_then(|p| p.bend.get_mut(j)).map(|x| *x = v).is_some()
+                }
+                Some(Setter::PoseDirection(i, j)) => {
+                    d.poses.get_mut(i).and_then(|p| p.direction.get_mut(j)).map(|x| *x = v).is_some()
+                }
                 None => false,
             };
             ok &= set;
@@ -623,7 +705,10 @@ impl Plan {
                 }
             }
             if diags.is_empty() {
-                diags.push(Diagnostic::error(crate::diag::Code::OutOfRange, "a varied field cannot be set on this design"));
+                diags.push(Diagnostic::error(
+                    crate::diag::Code::OutOfRange,
+                    "a varied field cannot be set on this design",
+                ));
             }
             return false;
         }
@@ -658,10 +743,8 @@ impl Plan {
         const CHUNK: u64 = 8192;
         const BATCH: usize = 32;
         let batch_rows = CHUNK * BATCH as u64;
-        let batches: Vec<std::ops::Range<u64>> = (range.start..range.end)
-            .step_by(batch_rows as usize)
-            .map(|s| s..(s + batch_rows).min(range.end))
-            .collect();
+        let batches: Vec<std::ops::Range<u64>> =
+            (range.start..range.end).step_by(batch_rows as usize).map(|s| s..(s + batch_rows).min(range.end)).collect();
         // Text buffers are reused from batch to batch, so their pages are touched once.
         let fresh = || -> Vec<Slot> { (0..BATCH).map(|_| Slot::default()).collect() };
         let compute = |slots: &mut Vec<Slot>, r: &std::ops::Range<u64>| {

@@ -11,7 +11,10 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
             out.push(
                 Diagnostic::error(
                     Code::TooManyPaths,
-                    format!("the robot has {paths} air paths but the firmware has {} valve channels", fw.valve_pins.len()),
+                    format!(
+                        "the robot has {paths} air paths but the firmware has {} valve channels",
+                        fw.valve_pins.len()
+                    ),
                 )
                 .at(d.span("firmware.valve_pins"), format!("{} valve pins", fw.valve_pins.len()))
                 .hint(format!("give one PWM pin per air path: {paths} valve pins")),
@@ -21,7 +24,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
             out.push(
                 Diagnostic::error(
                     Code::LengthMismatch,
-                    format!("{} valve pins but {} sensor pins: each valve channel needs its pressure sensor", fw.valve_pins.len(), fw.sensor_pins.len()),
+                    format!(
+                        "{} valve pins but {} sensor pins: each valve channel needs its pressure sensor",
+                        fw.valve_pins.len(),
+                        fw.sensor_pins.len()
+                    ),
                 )
                 .at(d.span("firmware.sensor_pins"), format!("{} sensor pins", fw.sensor_pins.len()))
                 .also(d.span("firmware.valve_pins"), format!("{} valve pins", fw.valve_pins.len()))
@@ -43,10 +50,18 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 out.push(
                     Diagnostic::error(
                         Code::LengthMismatch,
-                        format!("the arm has {cables} cables ({} sections × {}) but {n} {}", a.sections, a.cables, field.replace('_', " ")),
+                        format!(
+                            "the arm has {cables} cables ({} sections × {}) but {n} {}",
+                            a.sections,
+                            a.cables,
+                            field.replace('_', " ")
+                        ),
                     )
                     .at(d.span(&format!("firmware.{field}")), format!("{n} pins"))
-                    .hint(format!("give one {} per cable: {cables} in all", field.trim_end_matches('s').replace('_', " "))),
+                    .hint(format!(
+                        "give one {} per cable: {cables} in all",
+                        field.trim_end_matches('s').replace('_', " ")
+                    )),
                 );
             }
         }

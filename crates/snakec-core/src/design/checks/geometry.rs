@@ -41,7 +41,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 bad(
                     "spiral.chamber_inner_radius",
                     "spiral.chamber_outer_radius",
-                    format!("chamber inner radius {} is not below the outer radius {}", mm(s.chamber_inner_radius), mm(s.chamber_outer_radius)),
+                    format!(
+                        "chamber inner radius {} is not below the outer radius {}",
+                        mm(s.chamber_inner_radius),
+                        mm(s.chamber_outer_radius)
+                    ),
                     "r1 < r2: the chamber is the annulus between them (eq 5.2)".into(),
                 );
             }
@@ -49,7 +53,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 bad(
                     "spiral.chamber_outer_radius",
                     "spiral.radius",
-                    format!("chamber outer radius {} exceeds the actuator radius {}", mm(s.chamber_outer_radius), mm(s.radius)),
+                    format!(
+                        "chamber outer radius {} exceeds the actuator radius {}",
+                        mm(s.chamber_outer_radius),
+                        mm(s.radius)
+                    ),
                     "the chambers lie inside the actuator: r2 <= radius".into(),
                 );
             }
@@ -57,7 +65,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 bad(
                     "spiral.tube_radius",
                     "spiral.chamber_inner_radius",
-                    format!("the central tube ({}) reaches into the chambers (r1 = {})", mm(s.tube_radius), mm(s.chamber_inner_radius)),
+                    format!(
+                        "the central tube ({}) reaches into the chambers (r1 = {})",
+                        mm(s.tube_radius),
+                        mm(s.chamber_inner_radius)
+                    ),
                     "tube_radius < chamber_inner_radius".into(),
                 );
             }
@@ -75,7 +87,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 bad(
                     "arm.backbone_diameter",
                     "arm.cable_offset",
-                    format!("the backbone ({} across) reaches the cable guides at {}", mm(a.backbone_diameter), mm(a.cable_offset)),
+                    format!(
+                        "the backbone ({} across) reaches the cable guides at {}",
+                        mm(a.backbone_diameter),
+                        mm(a.cable_offset)
+                    ),
                     "backbone_diameter / 2 < cable_offset".into(),
                 );
             }
@@ -83,7 +99,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 bad(
                     "arm.endcap_thickness",
                     "arm.section_length",
-                    format!("two endcaps of {} fill the whole section of {}", mm(a.endcap_thickness), mm(a.section_length)),
+                    format!(
+                        "two endcaps of {} fill the whole section of {}",
+                        mm(a.endcap_thickness),
+                        mm(a.section_length)
+                    ),
                     "endcap_thickness < section_length / 2".into(),
                 );
             }

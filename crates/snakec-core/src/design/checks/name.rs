@@ -33,9 +33,12 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
             .collect();
         let safe = if safe.is_empty() { "my_robot".to_string() } else { safe };
         out.push(
-            Diagnostic::error(Code::UnsafeName, format!("robot name \"{}\" cannot be used as a folder name: {why}", d.name.escape_default()))
-                .at(d.span("robot.name"), "unsafe name")
-                .hint(format!("use a name like `name = \"{safe}\"`")),
+            Diagnostic::error(
+                Code::UnsafeName,
+                format!("robot name \"{}\" cannot be used as a folder name: {why}", d.name.escape_default()),
+            )
+            .at(d.span("robot.name"), "unsafe name")
+            .hint(format!("use a name like `name = \"{safe}\"`")),
         );
     }
 }

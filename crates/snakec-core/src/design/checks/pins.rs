@@ -42,9 +42,12 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
             let path = || at(field, i);
             if p <= 1 {
                 out.push(
-                    Diagnostic::error(Code::PinConflict, format!("pin {p} is the Serial port (RX0/TX0), used for telemetry"))
-                        .at(d.span(&path()), "reserved for Serial")
-                        .hint("pick another pin; 0 and 1 carry the USB serial link"),
+                    Diagnostic::error(
+                        Code::PinConflict,
+                        format!("pin {p} is the Serial port (RX0/TX0), used for telemetry"),
+                    )
+                    .at(d.span(&path()), "reserved for Serial")
+                    .hint("pick another pin; 0 and 1 carry the USB serial link"),
                 );
             }
             let (word, bit) = ((p / 64) as usize, 1u64 << (p % 64));
@@ -61,9 +64,12 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
             }
             match group {
                 0 if p > 1 && !PWM.contains(&p) => out.push(
-                    Diagnostic::error(Code::PinNotCapable, format!("pin {} cannot do hardware PWM on the Mega 2560", pin_name(p)))
-                        .at(d.span(&path()), "no PWM here")
-                        .hint("valve pins must be PWM pins: 2-13 or 44-46"),
+                    Diagnostic::error(
+                        Code::PinNotCapable,
+                        format!("pin {} cannot do hardware PWM on the Mega 2560", pin_name(p)),
+                    )
+                    .at(d.span(&path()), "no PWM here")
+                    .hint("valve pins must be PWM pins: 2-13 or 44-46"),
                 ),
                 1 if p < A0 => out.push(
                     Diagnostic::error(Code::PinNotCapable, format!("pin {} is not an analog input", pin_name(p)))

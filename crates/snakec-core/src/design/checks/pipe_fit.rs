@@ -27,8 +27,12 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
             .map(|k| (k as f64).to_radians())
             .find(|&b| encapsulating_radius(b, gamma, l, s.radius) >= p.diameter / 2.0);
         let hint = match reach {
-            Some(b) => format!("raise waveform.bend to about {:.0} deg, or lengthen the sections", b.to_degrees().ceil()),
-            None => "lengthen spiral.section_length or lower spiral.twist: no bend up to 180 deg reaches the wall".into(),
+            Some(b) => {
+                format!("raise waveform.bend to about {:.0} deg, or lengthen the sections", b.to_degrees().ceil())
+            }
+            None => {
+                "lengthen spiral.section_length or lower spiral.twist: no bend up to 180 deg reaches the wall".into()
+            }
         };
         out.push(
             Diagnostic::warning(

@@ -26,7 +26,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
             out.push(
                 Diagnostic::error(
                     Code::RoutingNotPermutation,
-                    format!("routing row for module type {} has {} entries; a module has {chambers} chambers", t + 1, row.len()),
+                    format!(
+                        "routing row for module type {} has {} entries; a module has {chambers} chambers",
+                        t + 1,
+                        row.len()
+                    ),
                 )
                 .at(d.span(&row_path), format!("{} entries", row.len()))
                 .hint(format!("give one path number per chamber, {chambers} in all")),
@@ -38,7 +42,12 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 out.push(
                     Diagnostic::error(
                         Code::RoutingNotPermutation,
-                        format!("module type {} routes chamber {} to path {path}, but there are only {} paths", t + 1, c + 1, p.paths),
+                        format!(
+                            "module type {} routes chamber {} to path {path}, but there are only {} paths",
+                            t + 1,
+                            c + 1,
+                            p.paths
+                        ),
                     )
                     .at(d.span(&format!("{row_path}[{c}]")), "no such path")
                     .hint(format!("paths are numbered 1 to {}", p.paths)),
@@ -58,9 +67,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                     ),
                 )
                 .at(d.span(&format!("{row_path}[{}]", uses[1])), format!("path {path} again"));
-                diag = diag.also(d.span(&format!("{row_path}[{}]", uses[0])), format!("path {path} first feeds chamber {}", uses[0] + 1));
-                let unused: Vec<String> =
-                    (1..=p.paths).filter(|q| !row.contains(q)).map(|q| q.to_string()).collect();
+                diag = diag.also(
+                    d.span(&format!("{row_path}[{}]", uses[0])),
+                    format!("path {path} first feeds chamber {}", uses[0] + 1),
+                );
+                let unused: Vec<String> = (1..=p.paths).filter(|q| !row.contains(q)).map(|q| q.to_string()).collect();
                 diag = diag.hint(format!(
                     "each path feeds exactly one chamber per module; path(s) {} feed none in this row",
                     unused.join(", ")

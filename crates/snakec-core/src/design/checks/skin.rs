@@ -15,8 +15,11 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
     }
     if skin.table().is_none() {
         let names: Vec<&str> = skin.friction.iter().map(|(n, _)| n.as_str()).collect();
-        let mut diag = Diagnostic::error(Code::UnknownSubstrate, format!("no friction table for substrate \"{}\"", skin.substrate))
-            .at(d.span("skin.substrate"), "unknown substrate");
+        let mut diag = Diagnostic::error(
+            Code::UnknownSubstrate,
+            format!("no friction table for substrate \"{}\"", skin.substrate),
+        )
+        .at(d.span("skin.substrate"), "unknown substrate");
         diag = match crate::design::read::closest(&skin.substrate, names.iter().copied()) {
             Some(best) => diag.hint(format!("did you mean \"{best}\"?")),
             None if names.is_empty() => diag.hint(format!("add a [skin.friction.{}] table", skin.substrate)),
