@@ -21,7 +21,7 @@
 use super::{load_sources, print_diagnostics, progress_bar, usage_error, DesignOpts, Exit};
 use plotters::prelude::*;
 use serde_json::json;
-use snakec_core::design::{Body, Family, Inertia};
+use snakec_core::design::{Body, Family};
 use snakec_core::model::serpentine::{self, State};
 use snakec_emit::num::{self, r};
 use std::path::PathBuf;
@@ -100,7 +100,7 @@ pub fn run(a: SimulateArgs) -> Exit {
     let summary_json = json!({
         "robot": d.name,
         "model": "serpentine COM dynamics, eq 4.3-4.8 (Hu et al. 2009)",
-        "inertia": if d.simulation.inertia == Inertia::Full { "full" } else { "quasi-static" },
+        "inertia": d.simulation.inertia.as_str(),
         "periods": periods,
         "steps_per_period": steps,
         "body_points": sim.elements,
@@ -148,10 +148,7 @@ pub struct SpiralPipe {
 }
 
 pub fn spiral_pipe(d: &snakec_core::design::Design, sp: &snakec_core::model::spiral::SpiralModel) -> SpiralPipe {
-    let sign = match d.waveform.phase {
-        snakec_core::design::Phase::Lag => 1.0,
-        snakec_core::design::Phase::Lead => -1.0,
-    };
+    let sign = d.waveform.phase.sign();
     let u = std::f64::consts::TAU * sp.radius / d.waveform.period;
     let (a, p) = (sp.screw.axis, sp.screw.point);
     // Tail origin relative to the axis (p is the axis point nearest the tail origin).

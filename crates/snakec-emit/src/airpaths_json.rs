@@ -3,7 +3,6 @@
 use super::num::{self, r};
 use super::Artifact;
 use serde::Serialize;
-use snakec_core::design::Side;
 use snakec_core::model::airpath::{AirPathMap, WaveAnalysis};
 use snakec_core::model::Instance;
 
@@ -126,10 +125,7 @@ pub fn shape_string(shape: &[i8]) -> String {
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let Some(map) = &inst.airpaths else { return };
     let robot = inst.design.name.clone();
-    let drive_phase = match inst.design.waveform.phase {
-        snakec_core::design::Phase::Lag => "lag",
-        snakec_core::design::Phase::Lead => "lead",
-    };
+    let drive_phase = inst.design.waveform.phase.as_str();
     let text = match map {
         AirPathMap::Planar(p) => num::json(&Planar {
             family: "planar",
@@ -142,11 +138,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
                 .layout
                 .iter()
                 .enumerate()
-                .map(|(i, c)| Chamber {
-                    chamber: i + 1,
-                    side: if c.side == Side::Left { "left" } else { "right" },
-                    segment: c.segment + 1,
-                })
+                .map(|(i, c)| Chamber { chamber: i + 1, side: c.side.as_str(), segment: c.segment + 1 })
                 .collect(),
             modules: p
                 .modules

@@ -111,7 +111,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
                 "Piecewise-linear (Fig 2.9)"
             },
             p.amplitude / 1e3,
-            if p.phase == snakec_core::design::Phase::Lag { "lag" } else { "lead" }
+            p.phase.as_str()
         ),
         Drive::Spiral(s) => format!(
             "Spiral allocation (eq 5.28): bend {:.2} deg, orientation +-2*pi*t/T, least total pressure",

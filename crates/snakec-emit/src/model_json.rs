@@ -28,7 +28,7 @@ fn body(d: &Design) -> Value {
         Body::Spiral(s) => json!({
             "sections": s.sections,
             "twist_deg": num::deg(s.twist),
-            "handedness": if s.handedness == snakec_core::design::Handedness::Right { "right" } else { "left" },
+            "handedness": s.handedness.as_str(),
             "section_length_m": r(s.section_length),
             "radius_m": r(s.radius),
         }),
@@ -78,7 +78,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
             "serpentine".into(),
             json!({
                 "periods": sp.periods,
-                "inertia": if d.simulation.inertia == snakec_core::design::Inertia::Full { "full" } else { "quasi-static" },
+                "inertia": d.simulation.inertia.as_str(),
                 "froude": r(sp.froude),
                 "speed_m_per_s": r(sp.speed),
                 // Below 1e-9 rad/s a turn is round-off, not physics; keep it out of goldens.
@@ -230,7 +230,7 @@ fn arm(a: &ArmModel) -> Value {
 
 fn skin(s: &SkinModel) -> Value {
     json!({
-        "arrangement": match s.arrangement { snakec_core::design::Arrangement::Ra => "RA", snakec_core::design::Arrangement::Ca => "CA", snakec_core::design::Arrangement::Oa => "OA" },
+        "arrangement": s.arrangement.as_str(),
         "substrate": s.substrate,
         "placeholder_data": s.placeholder,
         "canvas_average_eq_3_12": s.averaged,

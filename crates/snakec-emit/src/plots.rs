@@ -239,11 +239,7 @@ fn skin_polar(k: &SkinModel) -> String {
         let (cx, cy, h) = square(skin.iter().chain(&scale).copied().chain([(0.0, 0.0)]));
         let title = format!(
             "{} skin on {}: mu_s (blue), scale mu (grey){}",
-            match k.arrangement {
-                snakec_core::design::Arrangement::Ra => "RA",
-                snakec_core::design::Arrangement::Ca => "CA",
-                snakec_core::design::Arrangement::Oa => "OA",
-            },
+            k.arrangement.as_str(),
             k.substrate,
             if k.placeholder { ", PLACEHOLDER data" } else { "" }
         );

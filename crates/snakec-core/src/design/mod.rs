@@ -15,19 +15,44 @@ pub mod units;
 use crate::diag::{has_errors, Diagnostic, FileId, Sources, Span};
 use read::{C, V};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Family {
-    Planar,
-    Spiral,
-    Arm,
+/// An enum of the design language with its words: `WORDS` (what the spec accepts, in
+/// order), `as_str` (what artifacts print) and `parse`, from one list, so the reader,
+/// the schema and the emitters cannot spell a value differently.
+macro_rules! words {
+    ($(#[$m:meta])* pub enum $name:ident { $($(#[$vm:meta])* $variant:ident = $word:literal,)* }) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+        pub enum $name { $($(#[$vm])* $variant,)* }
+
+        impl $name {
+            pub const WORDS: &'static [&'static str] = &[$($word,)*];
+
+            pub fn as_str(self) -> &'static str {
+                match self { $($name::$variant => $word,)* }
+            }
+
+            pub fn parse(word: &str) -> Option<$name> {
+                match word { $($word => Some($name::$variant),)* _ => None }
+            }
+        }
+    };
+}
+
+words! {
+    pub enum Family {
+        Planar = "planar",
+        Spiral = "spiral",
+        Arm = "arm",
+    }
 }
 
 impl Family {
-    pub fn as_str(self) -> &'static str {
+    /// The waveform kinds that can drive a robot of this family.
+    pub fn drives(self) -> &'static [WaveKind] {
         match self {
-            Family::Planar => "planar",
-            Family::Spiral => "spiral",
-            Family::Arm => "arm",
+            Family::Planar => &[WaveKind::PiecewiseLinear, WaveKind::Sinusoidal, WaveKind::Curvature],
+            Family::Spiral => &[WaveKind::Spiral],
+            Family::Arm => &[WaveKind::Cable],
         }
     }
 }
@@ -59,10 +84,40 @@ pub enum Body {
     Arm(Arm),
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Side {
-    Left,
-    Right,
+words! {
+    pub enum Side {
+        Left = "left",
+        Right = "right",
+    }
+}
+
+impl Phase {
+    /// The direction the wave runs, as a sign: +1 for `lag` (Fig 2.9, the design's
+    /// forward), −1 for `lead`. The one statement of that convention.
+    pub fn sign(self) -> f64 {
+        match self {
+            Phase::Lag => 1.0,
+            Phase::Lead => -1.0,
+        }
+    }
+
+    pub fn reversed(self) -> Phase {
+        match self {
+            Phase::Lag => Phase::Lead,
+            Phase::Lead => Phase::Lag,
+        }
+    }
+}
+
+impl Side {
+    /// How a chamber's pressure enters Δp = left − right (eq 4.6): +1 on the left side,
+    /// −1 on the right. The one statement of that convention.
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
 }
 
 /// Where a chamber sits in its module.
@@ -110,10 +165,11 @@ impl Planar {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Handedness {
-    Right,
-    Left,
+words! {
+    pub enum Handedness {
+        Right = "right",
+        Left = "left",
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -139,6 +195,20 @@ pub struct Spiral {
 pub enum Trajectory {
     Circle { center: [f64; 3], radius: f64, normal: [f64; 3], period: f64, samples: usize },
     Line { start: [f64; 3], end: [f64; 3], period: f64, samples: usize },
+}
+
+impl Trajectory {
+    pub const CIRCLE: &'static str = "circle";
+    pub const LINE: &'static str = "line";
+    /// The `kind` words of `[arm.trajectory]`.
+    pub const KINDS: &'static [&'static str] = &[Trajectory::CIRCLE, Trajectory::LINE];
+
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Trajectory::Circle { .. } => Trajectory::CIRCLE,
+            Trajectory::Line { .. } => Trajectory::LINE,
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -171,28 +241,31 @@ pub struct Material {
     pub poisson: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum WaveKind {
-    PiecewiseLinear,
-    Sinusoidal,
-    Spiral,
-    Curvature,
-    Cable,
+words! {
+    pub enum WaveKind {
+        PiecewiseLinear = "piecewise-linear",
+        Sinusoidal = "sinusoidal",
+        Spiral = "spiral",
+        Curvature = "curvature",
+        Cable = "cable",
+    }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Phase {
-    /// Each path lags the previous one (c = -1 in eq 4.9 as printed, Fig 2.9).
-    Lag,
-    /// Each path leads the previous one (c = +1): the wave reverses.
-    Lead,
+words! {
+    pub enum Phase {
+        /// Each path lags the previous one (c = -1 in eq 4.9 as printed, Fig 2.9).
+        Lag = "lag",
+        /// Each path leads the previous one (c = +1): the wave reverses.
+        Lead = "lead",
+    }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Steer {
-    None,
-    Left,
-    Right,
+words! {
+    pub enum Steer {
+        None = "none",
+        Left = "left",
+        Right = "right",
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -216,21 +289,23 @@ pub struct Friction {
     pub mu_t: f64,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ScaleShape {
-    Triangular,
-    Circular,
-    Trapezoidal,
+words! {
+    pub enum ScaleShape {
+        Triangular = "triangular",
+        Circular = "circular",
+        Trapezoidal = "trapezoidal",
+    }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Arrangement {
-    /// Reversed: rows differ by 180°.
-    Ra,
-    /// Collateral: rows differ by 0°.
-    Ca,
-    /// Orthogonal: rows differ by 90°.
-    Oa,
+words! {
+    pub enum Arrangement {
+        /// Reversed: rows differ by 180°.
+        Ra = "RA",
+        /// Collateral: rows differ by 0°.
+        Ca = "CA",
+        /// Orthogonal: rows differ by 90°.
+        Oa = "OA",
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -293,10 +368,11 @@ pub struct Firmware {
     pub baud: u32,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Inertia {
-    Full,
-    QuasiStatic,
+words! {
+    pub enum Inertia {
+        Full = "full",
+        QuasiStatic = "quasi-static",
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -308,14 +384,15 @@ pub struct Simulation {
     pub periods: usize,
 }
 
-/// How anisotropic Coulomb friction turns a sliding velocity into a force.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum FrictionLaw {
-    /// Eq 4.7: f = −ρg(μ_l·u_t t̂ + μ_t·u_n n̂)/|u|.
-    Hu,
-    /// f = −ρg(μ_l²·u_t t̂ + μ_t²·u_n n̂)/√(μ_l²u_t² + μ_t²u_n²): the point of the
-    /// friction ellipse that dissipates most, as MuJoCo's elliptic cone.
-    MaxDissipation,
+words! {
+    /// How anisotropic Coulomb friction turns a sliding velocity into a force.
+    pub enum FrictionLaw {
+        /// Eq 4.7: f = −ρg(μ_l·u_t t̂ + μ_t·u_n n̂)/|u|.
+        Hu = "hu",
+        /// f = −ρg(μ_l²·u_t t̂ + μ_t²·u_n n̂)/√(μ_l²u_t² + μ_t²u_n²): the point of the
+        /// friction ellipse that dissipates most, as MuJoCo's elliptic cone.
+        MaxDissipation = "max-dissipation",
+    }
 }
 
 #[derive(Clone, Debug)]

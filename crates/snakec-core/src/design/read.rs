@@ -323,20 +323,16 @@ fn check(ty: &'static Ty, node: &Node, path: &str, diags: &mut Vec<Diagnostic>) 
     }
 }
 
-/// Parses a chamber position into (is_left, segment index from the tail, 0-based).
-pub fn chamber(s: &str) -> Option<(bool, usize)> {
+/// Parses a chamber position into its side and segment index from the tail, 0-based.
+pub fn chamber(s: &str) -> Option<(super::Side, usize)> {
     let (side, seg) = s.split_once('-')?;
-    let left = match side {
-        "left" => true,
-        "right" => false,
-        _ => return None,
-    };
+    let side = super::Side::parse(side)?;
     let seg = match seg {
         "proximal" => 0,
         "distal" => 1,
         n => n.parse::<usize>().ok().filter(|k| (1..=8).contains(k))? - 1,
     };
-    Some((left, seg))
+    Some((side, seg))
 }
 
 /// "A0".."A15" as Mega 2560 digital numbers 54..69.

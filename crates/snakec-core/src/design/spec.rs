@@ -6,6 +6,7 @@
 //! docs/design-language.md, so the three cannot disagree.
 
 use super::units::Dim;
+use super::{Arrangement, Family, FrictionLaw, Handedness, Inertia, Phase, ScaleShape, Steer, Trajectory, WaveKind};
 use std::f64::consts::PI;
 
 /// An interval of allowed SI values.
@@ -112,7 +113,7 @@ const MU: Ty = Ty::Num(Range::above(0.0, 10.0));
 const PIN_ITEM: Ty = Ty::Pin;
 const CHAMBER_ITEM: Ty = Ty::Chamber;
 
-pub const FAMILIES: &[&str] = &["planar", "spiral", "arm"];
+pub const FAMILIES: &[&str] = Family::WORDS;
 
 const ROBOT: &[Field] = &[
     f("name", Ty::Str, Req, "Name of the robot; becomes the firmware folder and sketch name. ASCII letters, digits, `_` and `-`, starting with a letter."),
@@ -139,7 +140,7 @@ const PLANAR: &[Field] = &[
 const SPIRAL: &[Field] = &[
     f("sections", Ty::Int { min: 1, max: 100 }, Req, "Number of identical sections n (6 in the prototype). Section 1 is the tail."),
     f("twist", Ty::Qty(Dim::ANGLE, Range::above(0.0, PI)), Req, "Twist angle γ between linked chambers of adjacent sections, in (0°, 180°]."),
-    f("handedness", Ty::Enum(&["right", "left"]), Def(r#""right""#), "Direction in which linked chambers turn from section to section: `right` (counterclockwise, right-handed spiral) or `left` (clockwise)."),
+    f("handedness", Ty::Enum(Handedness::WORDS), Def(r#""right""#), "Direction in which linked chambers turn from section to section: `right` (counterclockwise, right-handed spiral) or `left` (clockwise)."),
     f("section_length", LEN, Req, "Backbone length l of one section."),
     f("radius", SMALL_LEN, Req, "Radius r of the bending actuator (eq 5.23, 5.27)."),
     f("chamber_inner_radius", SMALL_LEN, Req, "Inner radius r1 of the chamber annulus (eq 5.2)."),
@@ -154,7 +155,7 @@ const SPIRAL: &[Field] = &[
 ];
 
 const TRAJECTORY: &[Field] = &[
-    f("kind", Ty::Enum(&["circle", "line"]), Req, "Shape of the tip path that the inverse kinematics tracks."),
+    f("kind", Ty::Enum(Trajectory::KINDS), Req, "Shape of the tip path that the inverse kinematics tracks."),
     f(
         "center",
         Ty::List { item: &LEN_ITEM, min: 3, max: 3 },
@@ -199,14 +200,14 @@ const MATERIAL: &[Field] = &[
     f("poisson", Ty::Num(Range::within(0.0, 0.5)), Def("0.49"), "Poisson ratio."),
 ];
 
-pub const WAVE_KINDS: &[&str] = &["piecewise-linear", "sinusoidal", "spiral", "curvature", "cable"];
+pub const WAVE_KINDS: &[&str] = WaveKind::WORDS;
 
 const WAVEFORM: &[Field] = &[
     f("kind", Ty::Enum(WAVE_KINDS), Req, "Drive: `piecewise-linear` (§2.2, Fig 2.9), `sinusoidal` with bias (eq 4.9-4.11), `spiral` (the eq 5.28 allocation), `curvature` (a prescribed curvature wave κ = (ε/L)·cos(2π(k·s/L + t/T)), for comparison with Hu et al. 2009) or `cable` (arm cable timelines)."),
     f("amplitude", PRESSURE, Opt, "Maximum pressure p_m of the unbiased drive (planar)."),
     f("period", PERIOD, Def(r#""1 s""#), "Period T of the drive."),
-    f("phase", Ty::Enum(&["lag", "lead"]), Def(r#""lag""#), "`lag`: path k+1 lags path k by T/P, the sequence of Fig 2.9 (c = -1 in eq 4.9 as printed); `lead` reverses the traveling wave (c = +1)."),
-    f("steer", Ty::Enum(&["none", "left", "right"]), Def(r#""none""#), "Steering: a bias on path 2 turns left, on path 4 turns right (§3.2.4)."),
+    f("phase", Ty::Enum(Phase::WORDS), Def(r#""lag""#), "`lag`: path k+1 lags path k by T/P, the sequence of Fig 2.9 (c = -1 in eq 4.9 as printed); `lead` reverses the traveling wave (c = +1)."),
+    f("steer", Ty::Enum(Steer::WORDS), Def(r#""none""#), "Steering: a bias on path 2 turns left, on path 4 turns right (§3.2.4)."),
     f("bias", PRESSURE0, Def(r#""0 kPa""#), "Steering bias p_bias added to the steering path."),
     f("bend", Ty::Qty(Dim::ANGLE, Range::above(0.0, 2.0 * PI)), Opt, "Target bend angle θ_tar of every section (spiral, eq 5.28)."),
     f("epsilon", Ty::Num(Range::above(0.0, 100.0)), Opt, "Dimensionless curvature amplitude ε of the prescribed curvature wave."),
@@ -239,11 +240,11 @@ const FRICTION_TABLE: &[Field] = &[
 const FRICTION_TABLE_TY: Ty = Ty::Table(FRICTION_TABLE);
 
 const SKIN: &[Field] = &[
-    f("shape", Ty::Enum(&["triangular", "circular", "trapezoidal"]), Req, "Outline of each scale (Fig 3.5A)."),
+    f("shape", Ty::Enum(ScaleShape::WORDS), Req, "Outline of each scale (Fig 3.5A)."),
     f("width", SMALL_LEN, Def(r#""5 mm""#), "Scale width w."),
     f("length", SMALL_LEN, Def(r#""6 mm""#), "Scale length l."),
     f("opening_angle", Ty::Qty(Dim::ANGLE, Range::between(0.0, PI / 2.0)), Def(r#""30 deg""#), "Opening angle α between the skin base and the scale."),
-    f("arrangement", Ty::Enum(&["RA", "CA", "OA"]), Req, "Reversed (RA, 180°), collateral (CA, 0°) or orthogonal (OA, 90°) orientation difference between the mirrored rows."),
+    f("arrangement", Ty::Enum(Arrangement::WORDS), Req, "Reversed (RA, 180°), collateral (CA, 0°) or orthogonal (OA, 90°) orientation difference between the mirrored rows."),
     f("rows", Ty::Int { min: 2, max: 16 }, Def("2"), "Rows of scales across the belly, in mirrored pairs."),
     f("pitch", SMALL_LEN, Def(r#""6 mm""#), "Spacing of scales along a row. Scales that sit side by side (RA) need a pitch above their width, or they fuse."),
     f("base_thickness", SMALL_LEN, Def(r#""1 mm""#), "Thickness of the soft skin base."),
@@ -328,8 +329,8 @@ const FIRMWARE: &[Field] = &[
 const SIMULATION: &[Field] = &[
     f("body_points", Ty::Int { min: 8, max: 100_000 }, Def("64"), "Points along the body in the serpentine simulator."),
     f("steps_per_period", Ty::Int { min: 8, max: 1_000_000 }, Def("400"), "Time steps per drive period."),
-    f("inertia", Ty::Enum(&["full", "quasi-static"]), Def(r#""full""#), "`full` integrates the COM dynamics with inertia (Froude number); `quasi-static` drops inertia."),
-    f("friction_law", Ty::Enum(&["hu", "max-dissipation"]), Def(r#""hu""#), "`hu`: eq 4.7 as written, each direction's μ acting on its own velocity component (Hu et al. 2009). `max-dissipation`: the anisotropic Coulomb law of maximum dissipation, whose force lies on the friction ellipse; MuJoCo's elliptic cone applies it, so it is the law to compare the exported MJCF with."),
+    f("inertia", Ty::Enum(Inertia::WORDS), Def(r#""full""#), "`full` integrates the COM dynamics with inertia (Froude number); `quasi-static` drops inertia."),
+    f("friction_law", Ty::Enum(FrictionLaw::WORDS), Def(r#""hu""#), "`hu`: eq 4.7 as written, each direction's μ acting on its own velocity component (Hu et al. 2009). `max-dissipation`: the anisotropic Coulomb law of maximum dissipation, whose force lies on the friction ellipse; MuJoCo's elliptic cone applies it, so it is the law to compare the exported MJCF with."),
     f("periods", Ty::Int { min: 1, max: 1_000_000 }, Def("10"), "Periods to simulate by default."),
 ];
 

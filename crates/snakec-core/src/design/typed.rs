@@ -82,13 +82,10 @@ impl<'a> Get<'a> {
 pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
     let root = Get::of(&tree);
     let robot = root.sub("robot")?;
-    let family = match robot.str("family") {
-        "planar" => Family::Planar,
-        "spiral" => Family::Spiral,
-        _ => Family::Arm,
-    };
+    // The reader has checked every word against the spec, which lists these words.
+    let family = Family::parse(robot.str("family")).unwrap_or(Family::Planar);
     let before = diags.len();
-    for other in ["planar", "spiral", "arm"] {
+    for &other in Family::WORDS {
         if other != family.as_str() {
             if let Some(e) = root.t.get(other) {
                 diags.push(
@@ -125,7 +122,7 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
                     V::Str(s) => chamber(s),
                     _ => None,
                 })
-                .map(|(left, segment)| ChamberPos { side: if left { Side::Left } else { Side::Right }, segment })
+                .map(|(side, segment)| ChamberPos { side, segment })
                 .collect(),
             routing: match b.t.get("routing").map(|c| &c.v) {
                 Some(V::List(rows)) => Routing::Table(
@@ -148,7 +145,7 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
         Family::Spiral => Body::Spiral(Spiral {
             sections: b.int("sections"),
             twist: b.num("twist"),
-            handedness: if b.str("handedness") == "left" { Handedness::Left } else { Handedness::Right },
+            handedness: Handedness::parse(b.str("handedness")).unwrap_or(Handedness::Right),
             section_length: b.num("section_length"),
             radius: b.num("radius"),
             chamber_inner_radius: b.num("chamber_inner_radius"),
@@ -181,27 +178,17 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
     };
 
     let w = root.sub("waveform")?;
-    let kind = match w.str("kind") {
-        "piecewise-linear" => WaveKind::PiecewiseLinear,
-        "sinusoidal" => WaveKind::Sinusoidal,
-        "spiral" => WaveKind::Spiral,
-        "curvature" => WaveKind::Curvature,
-        _ => WaveKind::Cable,
-    };
+    let kind = WaveKind::parse(w.str("kind")).unwrap_or(WaveKind::Cable);
     let kind_span = w.t.get("kind").map(|c| c.span.clone()).unwrap_or(tree.span.clone());
-    let allowed: &[&str] = match family {
-        Family::Planar => &["piecewise-linear", "sinusoidal", "curvature"],
-        Family::Spiral => &["spiral"],
-        Family::Arm => &["cable"],
-    };
-    if !allowed.contains(&w.str("kind")) {
+    let allowed = family.drives();
+    if !allowed.contains(&kind) {
         diags.push(
             Diagnostic::error(
                 Code::FamilyMismatch,
                 format!("a {} robot cannot be driven by a \"{}\" waveform", family.as_str(), w.str("kind")),
             )
             .at(kind_span.clone(), "wrong drive for this family")
-            .hint(format!("use one of: {}", allowed.join(", "))),
+            .hint(format!("use one of: {}", allowed.iter().map(|k| k.as_str()).collect::<Vec<_>>().join(", "))),
         );
     }
     let needs = |field: &str, why: &str, example: &str, diags: &mut Vec<Diagnostic>| {
@@ -228,12 +215,8 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
         kind,
         amplitude: w.num("amplitude"),
         period: w.num("period"),
-        phase: if w.str("phase") == "lead" { Phase::Lead } else { Phase::Lag },
-        steer: match w.str("steer") {
-            "left" => Steer::Left,
-            "right" => Steer::Right,
-            _ => Steer::None,
-        },
+        phase: Phase::parse(w.str("phase")).unwrap_or(Phase::Lag),
+        steer: Steer::parse(w.str("steer")).unwrap_or(Steer::None),
         bias: w.num("bias"),
         bend: w.opt_num("bend"),
         epsilon: w.opt_num("epsilon"),
@@ -250,19 +233,11 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
     let fr = root.sub("friction")?;
     let friction = Friction { mu_f: fr.num("mu_f"), mu_b: fr.num("mu_b"), mu_t: fr.num("mu_t") };
     let skin = root.sub("skin").map(|s| Skin {
-        shape: match s.str("shape") {
-            "triangular" => ScaleShape::Triangular,
-            "circular" => ScaleShape::Circular,
-            _ => ScaleShape::Trapezoidal,
-        },
+        shape: ScaleShape::parse(s.str("shape")).unwrap_or(ScaleShape::Triangular),
         width: s.num("width"),
         length: s.num("length"),
         opening_angle: s.num("opening_angle"),
-        arrangement: match s.str("arrangement") {
-            "RA" => Arrangement::Ra,
-            "CA" => Arrangement::Ca,
-            _ => Arrangement::Oa,
-        },
+        arrangement: Arrangement::parse(s.str("arrangement")).unwrap_or(Arrangement::Ra),
         rows: s.int("rows"),
         pitch: s.num("pitch"),
         base_thickness: s.num("base_thickness"),
@@ -312,12 +287,8 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
     let simulation = Simulation {
         body_points: sim.int("body_points"),
         steps_per_period: sim.int("steps_per_period"),
-        inertia: if sim.str("inertia") == "quasi-static" { Inertia::QuasiStatic } else { Inertia::Full },
-        friction_law: if sim.str("friction_law") == "max-dissipation" {
-            FrictionLaw::MaxDissipation
-        } else {
-            FrictionLaw::Hu
-        },
+        inertia: Inertia::parse(sim.str("inertia")).unwrap_or(Inertia::Full),
+        friction_law: FrictionLaw::parse(sim.str("friction_law")).unwrap_or(FrictionLaw::Hu),
         periods: sim.int("periods"),
     };
     let ex = root.sub("export")?;
@@ -374,7 +345,7 @@ fn trajectory(t: &Get<'_>, diags: &mut Vec<Diagnostic>) -> Option<Trajectory> {
         }
         diags.push(d.hint(format!("add `{field}` to [arm.trajectory]")));
     };
-    if t.str("kind") == "circle" {
+    if t.str("kind") == Trajectory::CIRCLE {
         let (Some(center), Some(radius)) = (t.vec3("center"), t.opt_num("radius")) else {
             if t.vec3("center").is_none() {
                 missing("center", diags);

@@ -156,6 +156,17 @@ pub fn planar_of(d: &Design) -> Option<Result<PlanarMap, NoWave>> {
     Some(if map.wave.traveling { Ok(map) } else { Err(NoWave::NotTraveling(map.wave.reason.clone())) })
 }
 
+/// Δp = left − right across half-module `segment` of a module whose chamber c is fed by
+/// path `chamber_paths[c]` (1-based), given each path's pressure (eq 4.6).
+pub fn delta_p(layout: &[ChamberPos], chamber_paths: &[usize], segment: usize, pressure: impl Fn(usize) -> f64) -> f64 {
+    layout
+        .iter()
+        .zip(chamber_paths)
+        .filter(|(c, _)| c.segment == segment)
+        .map(|(c, &k)| c.side.sign() * pressure(k))
+        .sum()
+}
+
 /// Builds the map for a given routing table (rows already validated as permutations).
 pub fn planar_map(p: &Planar, drive: &PressureDrive, routing: Vec<Vec<usize>>, synthesized: bool) -> PlanarMap {
     let segs = p.segments();
@@ -195,14 +206,7 @@ pub fn planar_map(p: &Planar, drive: &PressureDrive, routing: Vec<Vec<usize>>, s
     let mut segments = Vec::new();
     for m in &modules {
         for s in 0..segs {
-            let dp = |t: f64| -> f64 {
-                p.layout
-                    .iter()
-                    .zip(&m.chamber_paths)
-                    .filter(|(c, _)| c.segment == s)
-                    .map(|(c, &k)| if c.side == Side::Left { drive.pressure(k, t) } else { -drive.pressure(k, t) })
-                    .sum()
-            };
+            let dp = |t: f64| delta_p(&p.layout, &m.chamber_paths, s, |k| drive.pressure(k, t));
             let (amplitude, phase) = first_harmonic(|u| dp(u * drive.period), n);
             segments.push(SegmentWave { module: m.index, segment: s, amplitude, phase });
         }
@@ -362,7 +366,7 @@ fn spiral(s: &Spiral, phase: Phase, kind: WaveKind) -> SpiralMap {
         Handedness::Left => -1.0,
     };
     // eq 5.28: orientation φ = 2πt/T forward (lag), −2πt/T backward (lead).
-    let sgn = if phase == Phase::Lag { 1.0 } else { -1.0 };
+    let sgn = phase.sign();
     let active = kind == WaveKind::Spiral;
     let sections: Vec<Section> = (0..s.sections)
         .map(|i| {
@@ -398,8 +402,8 @@ mod tests {
             layout: layout
                 .iter()
                 .map(|s| {
-                    let (l, seg) = crate::design::read::chamber(s).unwrap();
-                    ChamberPos { side: if l { Side::Left } else { Side::Right }, segment: seg }
+                    let (side, segment) = crate::design::read::chamber(s).unwrap();
+                    ChamberPos { side, segment }
                 })
                 .collect(),
             routing,

@@ -17,7 +17,7 @@
 //! and one chamber is always at zero. Backward (`lead`, or the firmware's reverse
 //! command) turns the orientation the other way: φ = −2πt/T (Fig 5.12 B).
 
-use crate::design::{Design, Phase, Spiral, WaveKind};
+use crate::design::{Design, Spiral, WaveKind};
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_3, TAU};
 
 /// The eq 5.28 allocation of one section (all sections share it: the twist turns the
@@ -67,7 +67,7 @@ impl SpiralAllocation {
         Some(SpiralAllocation {
             bend: d.waveform.bend?,
             period: d.waveform.period,
-            sense: if d.waveform.phase == Phase::Lag { 1.0 } else { -1.0 },
+            sense: d.waveform.phase.sign(),
             moment_per_pa: moment_per_pa(s.chamber_inner_radius, s.chamber_outer_radius, s.chamber_span),
             ei,
             section_length: s.section_length,

@@ -435,11 +435,7 @@ pub fn tracking(kin: &Kin, p: &SectionParams, tr: &Trajectory) -> Tracking {
         };
         samples.push(Sample { t, target: xd, tip, bends: bd, cables });
     }
-    let kind = match tr {
-        Trajectory::Circle { .. } => "circle",
-        Trajectory::Line { .. } => "line",
-    };
-    Tracking { kind, samples, max_error, start_reached: reached, statics_failure }
+    Tracking { kind: tr.kind(), samples, max_error, start_reached: reached, statics_failure }
 }
 
 /// Whether the tracking reaches its path: the start was reached and the tip never

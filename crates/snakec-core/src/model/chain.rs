@@ -19,9 +19,10 @@
 //! stiffness is E·I/l and joint damping critical for that stiffness and the link's
 //! inertia. Everything here is pure: the emitters turn a [`Chain`] into files.
 
+use super::airpath::delta_p;
 use super::airpath::AirPathMap;
 use super::waveform::PressureDrive;
-use crate::design::{Body, Design, Handedness, Phase, Planar, Side, WaveKind};
+use crate::design::{Body, Design, Handedness, Planar, WaveKind};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
@@ -419,7 +420,7 @@ pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<
                 limitations.push("waveform.bend is not given: the controls bend every section by 60 deg".into());
                 PI / 3.0
             });
-            let sign = if d.waveform.phase == Phase::Lag { 1.0 } else { -1.0 };
+            let sign = d.waveform.phase.sign();
             let drive = Drive::Spiral { bend, period: d.waveform.period, sign, sections: s.sections };
             (pieces, sect, ei, drive, Root::Free, d.export.links_per_half_module)
         }
@@ -770,7 +771,7 @@ fn planar(d: &Design, p: &Planar, airpaths: Option<&AirPathMap>, density: f64, l
         DEFAULT_E
     });
     let ei = e * iz;
-    let sign = if d.waveform.phase == Phase::Lag { 1.0 } else { -1.0 };
+    let sign = d.waveform.phase.sign();
     let drive = match (d.waveform.kind, airpaths) {
         (WaveKind::PiecewiseLinear | WaveKind::Sinusoidal, Some(AirPathMap::Planar(map))) => {
             match PressureDrive::planar(&d.waveform, p.paths) {
@@ -827,13 +828,7 @@ fn bends_at(d: &Drive, t: f64) -> Vec<Bend> {
             for m in &map.modules {
                 for s in 0..*segs {
                     // Δp = left − right in this half-module (eq 4.6), from the air-path map.
-                    let dp: f64 = map
-                        .layout
-                        .iter()
-                        .zip(&m.chamber_paths)
-                        .filter(|(c, _)| c.segment == s)
-                        .map(|(c, &k)| if c.side == Side::Left { p(k) } else { -p(k) })
-                        .sum();
+                    let dp = delta_p(&map.layout, &m.chamber_paths, s, p);
                     out.push(planar_bend(k_b * dp * seg_len));
                 }
             }

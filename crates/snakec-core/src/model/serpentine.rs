@@ -32,7 +32,8 @@
 //!   step) on the COM velocity and angular momentum, solved by the same Newton; both
 //!   are stable however stiff the regularised friction is.
 
-use crate::design::{Body, ChamberPos, Design, FrictionLaw, Inertia, Side, WaveKind};
+use super::airpath::delta_p;
+use crate::design::{Body, ChamberPos, Design, FrictionLaw, Inertia, WaveKind};
 use std::f64::consts::TAU;
 
 /// A curvature field on the element grid: κ and ∂κ/∂t of every element at time t.
@@ -193,13 +194,10 @@ impl PressureCoupling {
                     if frac == 0.0 {
                         continue;
                     }
-                    for (ch, pos) in layout.iter().enumerate() {
-                        if pos.segment != j {
-                            continue;
-                        }
-                        let side = if pos.side == Side::Left { 1.0 } else { -1.0 };
-                        let k = row[ch] - 1;
-                        c[e * paths + k] += -k_b * side * frac;
+                    for path in 0..paths {
+                        // Δp is linear in the path pressures: this path's coefficient.
+                        let unit = delta_p(layout, row, j, |k| if k == path + 1 { 1.0 } else { 0.0 });
+                        c[e * paths + path] += -k_b * unit * frac;
                     }
                 }
             }
@@ -1090,6 +1088,7 @@ pub fn summarize(starts: &[State], p: Params) -> Summary {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::design::Side;
 
     fn params(mu: (f64, f64, f64), inertia: Inertia) -> Params {
         Params {

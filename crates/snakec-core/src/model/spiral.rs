@@ -203,11 +203,7 @@ pub fn travel_angle(s: &Screw) -> f64 {
 /// Eq 5.27: speed along the pipe, v = 2πr/T·cos θ. Positive toward the head, which is
 /// the direction of the phase-lag drive (Fig 5.19); the lead drive reverses it (Fig 5.20).
 pub fn pipe_speed(s: &Screw, r: f64, period: f64, phase: Phase) -> f64 {
-    let v = TAU * r / period * travel_angle(s).cos();
-    match phase {
-        Phase::Lag => v,
-        Phase::Lead => -v,
-    }
+    phase.sign() * TAU * r / period * travel_angle(s).cos()
 }
 
 /// Signed twist: right-handed spirals turn linked chambers counterclockwise (+γ).

@@ -49,25 +49,14 @@ impl PressureDrive {
         })
     }
 
-    fn sign(&self) -> f64 {
-        match self.phase {
-            Phase::Lag => 1.0,
-            Phase::Lead => -1.0,
-        }
-    }
-
     /// c of eq 4.9: −1 for `lag`, +1 for `lead`.
     pub fn c(&self) -> f64 {
-        -self.sign()
+        -self.phase.sign()
     }
 
     /// The same drive with the opposite phase: the wave runs the other way.
     pub fn reversed(&self) -> PressureDrive {
-        let phase = match self.phase {
-            Phase::Lag => Phase::Lead,
-            Phase::Lead => Phase::Lag,
-        };
-        PressureDrive { phase, ..self.clone() }
+        PressureDrive { phase: self.phase.reversed(), ..self.clone() }
     }
 
     /// The 1-based path that carries the steering bias, if any.
@@ -91,7 +80,7 @@ impl PressureDrive {
             }
             _ => {
                 // Sample index as a real number, shifted so that path k starts at 0.
-                let x = u * p - self.sign() * (k as f64 - 1.0);
+                let x = u * p - self.phase.sign() * (k as f64 - 1.0);
                 let q0 = x.floor();
                 let frac = x - q0;
                 let level = |q: f64| if (q.rem_euclid(p)) < (p / 2.0).floor() { 1.0 } else { 0.0 };

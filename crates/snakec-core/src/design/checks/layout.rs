@@ -11,7 +11,7 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
         for side in [Side::Left, Side::Right] {
             let n = p.layout.iter().filter(|c| c.segment == seg && c.side == side).count();
             if n != 1 {
-                let side_name = if side == Side::Left { "left" } else { "right" };
+                let side_name = side.as_str();
                 out.push(
                     Diagnostic::error(
                         Code::Geometry,
