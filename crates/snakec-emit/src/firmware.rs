@@ -6,6 +6,7 @@
 
 use super::Artifact;
 use minijinja::{context, Environment};
+use snakec_core::design::board::pin_name;
 use snakec_core::design::checks::sensor::sensor_range;
 use snakec_core::design::Firmware;
 use snakec_core::model::waveform::Drive;
@@ -15,8 +16,6 @@ const SKETCH: &str = include_str!("../../../templates/firmware/sketch.ino.j2");
 const WAVEFORM_H: &str = include_str!("../../../templates/firmware/waveform.h.j2");
 const CONFIG_H: &str = include_str!("../../../templates/firmware/config.h.j2");
 
-/// First analog input as a digital pin number on the Mega (A0 = 54).
-const A0: u8 = 54;
 /// Table values per line of waveform.h.
 const PER_LINE: usize = 16;
 
@@ -61,7 +60,7 @@ pub fn ticks_per_line(chars: usize, loop_rate: f64, baud: u32) -> usize {
 }
 
 pub(super) fn pin_list(pins: &[u8]) -> String {
-    pins.iter().map(|&p| if p >= A0 { format!("A{}", p - A0) } else { p.to_string() }).collect::<Vec<_>>().join(", ")
+    pins.iter().map(|&p| pin_name(p)).collect::<Vec<_>>().join(", ")
 }
 
 /// A float literal for C with fixed formatting.

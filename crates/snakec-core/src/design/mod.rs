@@ -4,6 +4,7 @@
 //! ([`read`], driven by [`spec`]) → typed extraction ([`typed`]) → semantic checks
 //! ([`checks`], one file per check). Later stages only ever see a validated `Design`.
 
+pub mod board;
 pub mod checks;
 pub mod read;
 pub mod schema;

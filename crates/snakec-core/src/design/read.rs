@@ -4,6 +4,7 @@
 //! Every violation is reported, not just the first: a bad field is left out of the
 //! checked tree, and reading goes on with its siblings.
 
+use super::board::analog_pin;
 use super::spec::{Field, Presence, Range, Ty, DESIGN};
 use super::tree::{self, Node, Val};
 use super::units::{self, Dim, QtyError};
@@ -297,7 +298,7 @@ fn check(ty: &'static Ty, node: &Node, path: &str, diags: &mut Vec<Diagnostic>) 
         },
         Ty::Pin => match &node.val {
             Val::Int(n) if (0..=69).contains(n) => mk(V::Int(*n)),
-            Val::Str(s) if analog_pin(s).is_some() => mk(V::Int(analog_pin(s).unwrap_or(0))),
+            Val::Str(s) if analog_pin(s).is_some() => mk(V::Int(analog_pin(s).map_or(0, i64::from))),
             Val::Int(n) => {
                 diags.push(
                     Diagnostic::error(Code::OutOfRange, format!("`{path}`: pin {n} does not exist on the board"))
@@ -333,12 +334,6 @@ pub fn chamber(s: &str) -> Option<(super::Side, usize)> {
         n => n.parse::<usize>().ok().filter(|k| (1..=8).contains(k))? - 1,
     };
     Some((side, seg))
-}
-
-/// "A0".."A15" as Mega 2560 digital numbers 54..69.
-fn analog_pin(s: &str) -> Option<i64> {
-    let n: i64 = s.strip_prefix('A')?.parse().ok()?;
-    (0..=15).contains(&n).then_some(54 + n)
 }
 
 fn quantity(node: &Node, path: &str, dim: Dim, diags: &mut Vec<Diagnostic>) -> Option<f64> {

@@ -132,47 +132,47 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
                 ),
                 _ => Routing::Auto,
             },
-            module_length: b.num("module_length"),
-            module_width: b.num("module_width"),
-            module_height: b.num("module_height"),
-            wall_thickness: b.num("wall_thickness"),
+            module_length: 0.0,
+            module_width: 0.0,
+            module_height: 0.0,
+            wall_thickness: 0.0,
             bellows: b.int("bellows"),
-            channel_diameter: b.num("channel_diameter"),
-            link_length: b.num("link_length"),
-            k_b: b.num("k_b"),
-            line_density: b.opt_num("line_density"),
+            channel_diameter: 0.0,
+            link_length: 0.0,
+            k_b: 0.0,
+            line_density: None,
         }),
         Family::Spiral => Body::Spiral(Spiral {
             sections: b.int("sections"),
-            twist: b.num("twist"),
+            twist: 0.0,
             handedness: Handedness::parse(b.str("handedness")).unwrap_or(Handedness::Right),
-            section_length: b.num("section_length"),
-            radius: b.num("radius"),
-            chamber_inner_radius: b.num("chamber_inner_radius"),
-            chamber_outer_radius: b.num("chamber_outer_radius"),
-            chamber_span: b.num("chamber_span"),
-            ei: b.opt_num("ei"),
-            tube_radius: b.num("tube_radius"),
+            section_length: 0.0,
+            radius: 0.0,
+            chamber_inner_radius: 0.0,
+            chamber_outer_radius: 0.0,
+            chamber_span: 0.0,
+            ei: None,
+            tube_radius: 0.0,
             bellows: b.int("bellows"),
-            wall_thickness: b.num("wall_thickness"),
-            draft: b.num("draft"),
-            fit_clearance: b.num("fit_clearance"),
+            wall_thickness: 0.0,
+            draft: 0.0,
+            fit_clearance: 0.0,
         }),
         Family::Arm => Body::Arm(Arm {
             sections: b.int("sections"),
-            section_length: b.num("section_length"),
-            radius: b.num("radius"),
+            section_length: 0.0,
+            radius: 0.0,
             cables: b.int("cables"),
-            cable_offset: b.num("cable_offset"),
-            endcap_thickness: b.num("endcap_thickness"),
-            backbone_diameter: b.num("backbone_diameter"),
-            cavity_diameter: b.num("cavity_diameter"),
-            k_b: b.num("k_b"),
-            k_c: b.num("k_c"),
-            pulley_radius: b.num("pulley_radius"),
+            cable_offset: 0.0,
+            endcap_thickness: 0.0,
+            backbone_diameter: 0.0,
+            cavity_diameter: 0.0,
+            k_b: 0.0,
+            k_c: 0.0,
+            pulley_radius: 0.0,
             steps_per_rev: b.int("steps_per_rev") as u32,
             microsteps: b.int("microsteps") as u32,
-            fit_clearance: b.num("fit_clearance"),
+            fit_clearance: 0.0,
             trajectory: b.sub("trajectory").and_then(|t| trajectory(&t, diags)),
         }),
     };
@@ -213,25 +213,21 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
     }
     let waveform = Waveform {
         kind,
-        amplitude: w.num("amplitude"),
-        period: w.num("period"),
+        amplitude: 0.0,
+        period: 0.0,
         phase: Phase::parse(w.str("phase")).unwrap_or(Phase::Lag),
         steer: Steer::parse(w.str("steer")).unwrap_or(Steer::None),
-        bias: w.num("bias"),
-        bend: w.opt_num("bend"),
-        epsilon: w.opt_num("epsilon"),
-        wavenumber: w.opt_num("wavenumber"),
+        bias: 0.0,
+        bend: None,
+        epsilon: None,
+        wavenumber: None,
     };
 
     let m = root.sub("material")?;
-    let material = Material {
-        name: m.str("name").to_string(),
-        youngs_modulus: m.opt_num("youngs_modulus"),
-        density: m.opt_num("density"),
-        poisson: m.num("poisson"),
-    };
-    let fr = root.sub("friction")?;
-    let friction = Friction { mu_f: fr.num("mu_f"), mu_b: fr.num("mu_b"), mu_t: fr.num("mu_t") };
+    let material = Material { name: m.str("name").to_string(), youngs_modulus: None, density: None, poisson: 0.0 };
+    // Plain numbers are filled in from [`NUMBERS`] below; the tables must exist.
+    root.sub("friction")?;
+    let friction = Friction { mu_f: 0.0, mu_b: 0.0, mu_t: 0.0 };
     let skin = root.sub("skin").map(|s| Skin {
         shape: ScaleShape::parse(s.str("shape")).unwrap_or(ScaleShape::Triangular),
         width: s.num("width"),
@@ -264,8 +260,8 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
             })
             .unwrap_or_default(),
     });
-    let env = root.sub("environment")?;
-    let environment = Environment { pipe_diameter: env.opt_num("pipe_diameter"), gravity: env.num("gravity") };
+    root.sub("environment")?;
+    let environment = Environment { pipe_diameter: None, gravity: 0.0 };
     let firmware = root.sub("firmware").map(|f| {
         let pid = f.sub("pid");
         let gain = |k: &str| pid.as_ref().map_or(0.0, |p| p.num(k));
@@ -311,7 +307,7 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
     if diags[before..].iter().any(Diagnostic::is_error) {
         return None;
     }
-    Some(Design {
+    let mut design = Design {
         name,
         description,
         family,
@@ -326,10 +322,119 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
         export,
         poses,
         tree,
-    })
+    };
+    for (path, set) in NUMBERS {
+        if let Some(v) = number_at(&design.tree, path) {
+            set(&mut design, v);
+        }
+    }
+    Some(design)
 }
 
 /// Wraps a list value in a one-field table so the list helpers apply to it.
+/// Writes a number into a typed design; false when the design has no such field (a
+/// spiral field on a planar robot).
+pub type Setter = fn(&mut Design, f64) -> bool;
+
+/// Where each plain number of the language lands in the typed design, by dotted path.
+/// [`extract`] fills these fields through this table and a sweep writes its points
+/// through it, so the reader and the sweep cannot put a value in different places.
+pub const NUMBERS: &[(&str, Setter)] = &[
+    ("planar.module_length", |d, v| put(planar(d).map(|x| &mut x.module_length), v)),
+    ("planar.module_width", |d, v| put(planar(d).map(|x| &mut x.module_width), v)),
+    ("planar.module_height", |d, v| put(planar(d).map(|x| &mut x.module_height), v)),
+    ("planar.wall_thickness", |d, v| put(planar(d).map(|x| &mut x.wall_thickness), v)),
+    ("planar.channel_diameter", |d, v| put(planar(d).map(|x| &mut x.channel_diameter), v)),
+    ("planar.link_length", |d, v| put(planar(d).map(|x| &mut x.link_length), v)),
+    ("planar.k_b", |d, v| put(planar(d).map(|x| &mut x.k_b), v)),
+    ("planar.line_density", |d, v| put_opt(planar(d).map(|x| &mut x.line_density), v)),
+    ("spiral.twist", |d, v| put(spiral(d).map(|x| &mut x.twist), v)),
+    ("spiral.section_length", |d, v| put(spiral(d).map(|x| &mut x.section_length), v)),
+    ("spiral.radius", |d, v| put(spiral(d).map(|x| &mut x.radius), v)),
+    ("spiral.chamber_inner_radius", |d, v| put(spiral(d).map(|x| &mut x.chamber_inner_radius), v)),
+    ("spiral.chamber_outer_radius", |d, v| put(spiral(d).map(|x| &mut x.chamber_outer_radius), v)),
+    ("spiral.chamber_span", |d, v| put(spiral(d).map(|x| &mut x.chamber_span), v)),
+    ("spiral.ei", |d, v| put_opt(spiral(d).map(|x| &mut x.ei), v)),
+    ("spiral.tube_radius", |d, v| put(spiral(d).map(|x| &mut x.tube_radius), v)),
+    ("spiral.wall_thickness", |d, v| put(spiral(d).map(|x| &mut x.wall_thickness), v)),
+    ("spiral.draft", |d, v| put(spiral(d).map(|x| &mut x.draft), v)),
+    ("spiral.fit_clearance", |d, v| put(spiral(d).map(|x| &mut x.fit_clearance), v)),
+    ("arm.section_length", |d, v| put(arm(d).map(|x| &mut x.section_length), v)),
+    ("arm.radius", |d, v| put(arm(d).map(|x| &mut x.radius), v)),
+    ("arm.cable_offset", |d, v| put(arm(d).map(|x| &mut x.cable_offset), v)),
+    ("arm.endcap_thickness", |d, v| put(arm(d).map(|x| &mut x.endcap_thickness), v)),
+    ("arm.backbone_diameter", |d, v| put(arm(d).map(|x| &mut x.backbone_diameter), v)),
+    ("arm.cavity_diameter", |d, v| put(arm(d).map(|x| &mut x.cavity_diameter), v)),
+    ("arm.k_b", |d, v| put(arm(d).map(|x| &mut x.k_b), v)),
+    ("arm.k_c", |d, v| put(arm(d).map(|x| &mut x.k_c), v)),
+    ("arm.pulley_radius", |d, v| put(arm(d).map(|x| &mut x.pulley_radius), v)),
+    ("arm.fit_clearance", |d, v| put(arm(d).map(|x| &mut x.fit_clearance), v)),
+    ("waveform.amplitude", |d, v| put(Some(&mut d.waveform).map(|x| &mut x.amplitude), v)),
+    ("waveform.period", |d, v| put(Some(&mut d.waveform).map(|x| &mut x.period), v)),
+    ("waveform.bias", |d, v| put(Some(&mut d.waveform).map(|x| &mut x.bias), v)),
+    ("waveform.bend", |d, v| put_opt(Some(&mut d.waveform).map(|x| &mut x.bend), v)),
+    ("waveform.epsilon", |d, v| put_opt(Some(&mut d.waveform).map(|x| &mut x.epsilon), v)),
+    ("waveform.wavenumber", |d, v| put_opt(Some(&mut d.waveform).map(|x| &mut x.wavenumber), v)),
+    ("material.youngs_modulus", |d, v| put_opt(Some(&mut d.material).map(|x| &mut x.youngs_modulus), v)),
+    ("material.density", |d, v| put_opt(Some(&mut d.material).map(|x| &mut x.density), v)),
+    ("material.poisson", |d, v| put(Some(&mut d.material).map(|x| &mut x.poisson), v)),
+    ("friction.mu_f", |d, v| put(Some(&mut d.friction).map(|x| &mut x.mu_f), v)),
+    ("friction.mu_b", |d, v| put(Some(&mut d.friction).map(|x| &mut x.mu_b), v)),
+    ("friction.mu_t", |d, v| put(Some(&mut d.friction).map(|x| &mut x.mu_t), v)),
+    ("environment.pipe_diameter", |d, v| put_opt(Some(&mut d.environment).map(|x| &mut x.pipe_diameter), v)),
+    ("environment.gravity", |d, v| put(Some(&mut d.environment).map(|x| &mut x.gravity), v)),
+];
+
+/// The setter of a plain number, by dotted path.
+pub fn setter(path: &str) -> Option<Setter> {
+    NUMBERS.iter().find(|(p, _)| *p == path).map(|&(_, s)| s)
+}
+
+fn put(slot: Option<&mut f64>, v: f64) -> bool {
+    slot.map(|x| *x = v).is_some()
+}
+
+fn put_opt(slot: Option<&mut Option<f64>>, v: f64) -> bool {
+    slot.map(|x| *x = Some(v)).is_some()
+}
+
+fn planar(d: &mut Design) -> Option<&mut Planar> {
+    match &mut d.body {
+        Body::Planar(p) => Some(p),
+        _ => None,
+    }
+}
+
+fn spiral(d: &mut Design) -> Option<&mut Spiral> {
+    match &mut d.body {
+        Body::Spiral(s) => Some(s),
+        _ => None,
+    }
+}
+
+fn arm(d: &mut Design) -> Option<&mut Arm> {
+    match &mut d.body {
+        Body::Arm(a) => Some(a),
+        _ => None,
+    }
+}
+
+/// The number at a dotted path of the checked tree, if the design has one.
+fn number_at(tree: &C, path: &str) -> Option<f64> {
+    let mut node = tree;
+    for key in path.split('.') {
+        match &node.v {
+            V::Table(t) => node = t.get(key)?,
+            _ => return None,
+        }
+    }
+    match node.v {
+        V::Num(x) => Some(x),
+        V::Int(n) => Some(n as f64),
+        _ => None,
+    }
+}
+
 fn wrap(c: &C) -> C {
     C { v: V::Table(CTable { fields: vec![("r".into(), c.clone())] }), span: c.span.clone(), given: c.given }
 }

@@ -58,12 +58,17 @@ fn estimated_ei(d: &Design, s: &Spiral) -> Option<f64> {
 }
 
 impl SpiralAllocation {
-    /// The allocation of a spiral design driven by `kind = "spiral"`.
+    /// The allocation of a spiral design driven by `kind = "spiral"`, with the design's
+    /// EI (or its estimate from the material).
     pub fn new(d: &Design, s: &Spiral) -> Option<SpiralAllocation> {
+        Self::with_ei(d, s, s.ei.or_else(|| estimated_ei(d, s))?)
+    }
+
+    /// The same with a given EI.
+    pub fn with_ei(d: &Design, s: &Spiral, ei: f64) -> Option<SpiralAllocation> {
         if d.waveform.kind != WaveKind::Spiral {
             return None;
         }
-        let ei = s.ei.or_else(|| estimated_ei(d, s))?;
         Some(SpiralAllocation {
             bend: d.waveform.bend?,
             period: d.waveform.period,

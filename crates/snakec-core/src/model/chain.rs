@@ -21,7 +21,8 @@
 
 use super::airpath::delta_p;
 use super::airpath::AirPathMap;
-use super::waveform::PressureDrive;
+use super::allocation::SpiralAllocation;
+use super::waveform::{Drive, PressureDrive};
 use crate::design::{Body, Design, Handedness, Planar, WaveKind};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
@@ -170,19 +171,22 @@ pub struct Chain {
     pub length: f64,
     /// What MuJoCo/URDF cannot express of this design, or what was assumed.
     pub limitations: Vec<String>,
-    /// The drive, kept to evaluate bends over time.
-    drive: Drive,
+    /// How the joints move, kept to evaluate bends over time.
+    motion: Motion,
 }
 
+/// How the chain's arcs bend over one period. The pneumatic cases play the design's
+/// one pressure drive ([`Drive`], the drive the firmware tables sample); the others
+/// are the drives that have no pressures.
 #[derive(Clone, Debug)]
-enum Drive {
-    /// Per arc: the (module index, segment) it is, with the pressure drive.
-    /// Pressures are clamped to [0, firmware.max_pressure] as the firmware's tables are.
+enum Motion {
+    /// Planar: the path pressures, clamped to [0, firmware.max_pressure] as the
+    /// firmware's tables are, through the air-path map into each half-module's Δp.
     Pressure { drive: PressureDrive, map: super::airpath::PlanarMap, k_b: f64, seg_len: f64, segs: usize, max: f64 },
+    /// Spiral: every section bent by the allocation's θ at its orientation φ(t) (eq 5.28).
+    Spiral { drive: Drive, sections: usize },
     /// κ(s,t) = (ε/L)·cos(2π(k·s/L ± t/T)) sampled at each arc's midpoint.
     Curvature { eps: f64, wavenumber: f64, length: f64, period: f64, sign: f64, mids: Vec<(f64, f64)> },
-    /// Every section bends by θ with orientation φ = sgn·2πt/T (eq 5.28).
-    Spiral { bend: f64, period: f64, sign: f64, sections: usize },
     /// The arm's poses, held one after the other over the period.
     Poses { poses: Vec<Vec<Bend>>, period: f64 },
     /// No drive: straight.
@@ -197,7 +201,7 @@ impl Chain {
 
     /// The bends of every arc at time t (one period of the drive).
     pub fn bends_at(&self, t: f64) -> Vec<Bend> {
-        bends_at(&self.drive, t)
+        bends_at(&self.motion, t)
     }
 
     /// Hinge angles of every joint, in joint then hinge order, for the given bends.
@@ -213,11 +217,7 @@ impl Chain {
 
     /// The drive's period, s (1 s when there is no drive).
     pub fn period(&self) -> f64 {
-        match &self.drive {
-            Drive::Pressure { drive, .. } => drive.period,
-            Drive::Curvature { period, .. } | Drive::Spiral { period, .. } | Drive::Poses { period, .. } => *period,
-            Drive::Still { .. } => 1.0,
-        }
+        period_of(&self.motion)
     }
 
     /// Baseline cable lengths for given bends, each from the base to its section's
@@ -378,8 +378,8 @@ fn shape_error(links: &[Link], joints: &[Joint], pieces: &[Piece], poses: &[Vec<
 }
 
 /// Builds the chain of a design (families that bend along arcs).
-pub fn build(d: &Design, airpaths: Option<&AirPathMap>) -> Chain {
-    build_driven(d, airpaths, None)
+pub fn build(d: &Design, airpaths: Option<&AirPathMap>, drive: Option<&Drive>) -> Chain {
+    build_driven(d, airpaths, drive, None)
 }
 
 /// An arm's path: (bend, direction) of every section per sample, and the period.
@@ -389,7 +389,12 @@ pub type ArmPath = (Vec<Vec<(f64, f64)>>, f64);
 /// in turn instead of its poses: the IK trajectory the firmware plays
 /// ([`crate::model::cable_steps::CableTimeline::trajectory`]), so the simulator and
 /// the hardware run the same motion.
-pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<ArmPath>) -> Chain {
+pub fn build_driven(
+    d: &Design,
+    airpaths: Option<&AirPathMap>,
+    drive: Option<&Drive>,
+    arm_path: Option<ArmPath>,
+) -> Chain {
     let mut limitations = Vec::new();
     let g = d.environment.gravity;
     let density = d.material.density.unwrap_or_else(|| {
@@ -398,8 +403,8 @@ pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<
     });
     // Geometry per family: pieces, cross-section (mass per length, second moments,
     // radius), bending stiffness, the drive, and the contact model.
-    let (pieces, sect, ei, drive, root, k_req) = match &d.body {
-        Body::Planar(p) => planar(d, p, airpaths, density, &mut limitations),
+    let (pieces, sect, ei, motion, root, k_req) = match &d.body {
+        Body::Planar(p) => planar(d, p, airpaths, drive, density, &mut limitations),
         Body::Spiral(s) => {
             let h = if s.handedness == Handedness::Right { 1.0 } else { -1.0 };
             let mut pieces = Vec::new();
@@ -416,13 +421,17 @@ pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<
                 limitations.push("spiral.ei is not given: E·I of a solid disc section is used".into());
                 e * PI * r.powi(4) / 4.0
             });
-            let bend = d.waveform.bend.unwrap_or_else(|| {
-                limitations.push("waveform.bend is not given: the controls bend every section by 60 deg".into());
-                PI / 3.0
-            });
-            let sign = d.waveform.phase.sign();
-            let drive = Drive::Spiral { bend, period: d.waveform.period, sign, sections: s.sections };
-            (pieces, sect, ei, drive, Root::Free, d.export.links_per_half_module)
+            // Without EI the design has no allocation, but its bend and orientation are
+            // known: the joints only need those.
+            let drive = match drive {
+                Some(drive @ Drive::Spiral(_)) => Some(drive.clone()),
+                _ => SpiralAllocation::with_ei(d, s, ei).map(Drive::Spiral),
+            };
+            let motion = match drive {
+                Some(drive) => Motion::Spiral { drive, sections: s.sections },
+                None => Motion::Still { groups: s.sections },
+            };
+            (pieces, sect, ei, motion, Root::Free, d.export.links_per_half_module)
         }
         Body::Arm(a) => {
             let mut pieces = Vec::new();
@@ -437,22 +446,22 @@ pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<
                 .iter()
                 .map(|p| (0..a.sections).map(|i| Bend { angle: p.bend[i], dir: p.direction[i] }).collect())
                 .collect();
-            let drive = match arm_path {
-                Some((path, period)) if !path.is_empty() => Drive::Poses {
+            let motion = match arm_path {
+                Some((path, period)) if !path.is_empty() => Motion::Poses {
                     poses: path.iter().map(|bd| bd.iter().map(|&(angle, dir)| Bend { angle, dir }).collect()).collect(),
                     period,
                 },
-                _ if poses.is_empty() => Drive::Still { groups: a.sections },
-                _ => Drive::Poses { poses, period: d.waveform.period },
+                _ if poses.is_empty() => Motion::Still { groups: a.sections },
+                _ => Motion::Poses { poses, period: d.waveform.period },
             };
-            (pieces, sect, a.k_b, drive, Root::Fixed, d.export.links_per_half_module)
+            (pieces, sect, a.k_b, motion, Root::Fixed, d.export.links_per_half_module)
         }
     };
 
     // The poses over which the shape error is measured.
     let mut poses: Vec<Vec<Bend>> =
-        (0..ERROR_SAMPLES).map(|i| bends_at(&drive, i as f64 * period_of(&drive) / ERROR_SAMPLES as f64)).collect();
-    if let Drive::Still { groups } = &drive {
+        (0..ERROR_SAMPLES).map(|i| bends_at(&motion, i as f64 * period_of(&motion) / ERROR_SAMPLES as f64)).collect();
+    if let Motion::Still { groups } = &motion {
         // An undriven arm: measure at a quarter-turn bend of every section.
         poses = vec![(0..*groups).map(|_| Bend { angle: PI / 2.0, dir: 0.0 }).collect()];
     }
@@ -520,7 +529,7 @@ pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<
     // Soft actuators are overdamped: damping proportional to stiffness with a time
     // constant of a hundredth of the period (at least 5 ms). Stiffness-proportional
     // damping, integrated implicitly, keeps every mode stable for dt < 2τ.
-    let tau = (period_of(&drive) / 100.0).clamp(0.005, 0.02);
+    let tau = (period_of(&motion) / 100.0).clamp(0.005, 0.02);
     for j in joints.iter_mut() {
         j.damping = tau * (j.stiffness + servo_kp);
         j.range = range;
@@ -648,7 +657,7 @@ pub fn build_driven(d: &Design, airpaths: Option<&AirPathMap>, arm_path: Option<
         total_mass,
         length,
         limitations,
-        drive,
+        motion,
     }
 }
 
@@ -739,9 +748,16 @@ impl Section {
     }
 }
 
-type Family = (Vec<Piece>, Section, f64, Drive, Root, Option<usize>);
+type Family = (Vec<Piece>, Section, f64, Motion, Root, Option<usize>);
 
-fn planar(d: &Design, p: &Planar, airpaths: Option<&AirPathMap>, density: f64, lim: &mut Vec<String>) -> Family {
+fn planar(
+    d: &Design,
+    p: &Planar,
+    airpaths: Option<&AirPathMap>,
+    drive: Option<&Drive>,
+    density: f64,
+    lim: &mut Vec<String>,
+) -> Family {
     let segs = p.segments().max(1);
     let seg_len = p.module_length / segs as f64;
     let mut pieces = Vec::new();
@@ -772,17 +788,16 @@ fn planar(d: &Design, p: &Planar, airpaths: Option<&AirPathMap>, density: f64, l
     });
     let ei = e * iz;
     let sign = d.waveform.phase.sign();
-    let drive = match (d.waveform.kind, airpaths) {
-        (WaveKind::PiecewiseLinear | WaveKind::Sinusoidal, Some(AirPathMap::Planar(map))) => {
-            match PressureDrive::planar(&d.waveform, p.paths) {
-                Some(drive) => {
-                    let max = d.firmware.as_ref().and_then(|f| f.max_pressure).unwrap_or(f64::INFINITY);
-                    Drive::Pressure { drive, map: map.clone(), k_b: p.k_b, seg_len, segs, max }
-                }
-                None => Drive::Still { groups: p.modules * segs },
-            }
+    let motion = match (d.waveform.kind, airpaths, drive) {
+        (
+            WaveKind::PiecewiseLinear | WaveKind::Sinusoidal,
+            Some(AirPathMap::Planar(map)),
+            Some(Drive::Planar(drive)),
+        ) => {
+            let max = d.firmware.as_ref().and_then(|f| f.max_pressure).unwrap_or(f64::INFINITY);
+            Motion::Pressure { drive: drive.clone(), map: map.clone(), k_b: p.k_b, seg_len, segs, max }
         }
-        (WaveKind::Curvature, _) => {
+        (WaveKind::Curvature, _, _) => {
             let mut mids = Vec::new();
             let mut s0 = 0.0;
             for pc in &pieces {
@@ -795,7 +810,7 @@ fn planar(d: &Design, p: &Planar, airpaths: Option<&AirPathMap>, density: f64, l
                     Piece::Twist(_) => {}
                 }
             }
-            Drive::Curvature {
+            Motion::Curvature {
                 eps: d.waveform.epsilon.unwrap_or(0.0),
                 wavenumber: d.waveform.wavenumber.unwrap_or(1.0),
                 length: p.length(),
@@ -804,25 +819,26 @@ fn planar(d: &Design, p: &Planar, airpaths: Option<&AirPathMap>, density: f64, l
                 mids,
             }
         }
-        _ => Drive::Still { groups: p.modules * segs },
+        _ => Motion::Still { groups: p.modules * segs },
     };
     if p.line_density.is_some() {
         lim.push("planar.line_density sets the link masses instead of the material density".into());
     }
-    (pieces, sect, ei, drive, Root::Free, d.export.links_per_half_module)
+    (pieces, sect, ei, motion, Root::Free, d.export.links_per_half_module)
 }
 
-fn period_of(d: &Drive) -> f64 {
-    match d {
-        Drive::Pressure { drive, .. } => drive.period,
-        Drive::Curvature { period, .. } | Drive::Spiral { period, .. } | Drive::Poses { period, .. } => *period,
-        Drive::Still { .. } => 1.0,
+fn period_of(m: &Motion) -> f64 {
+    match m {
+        Motion::Pressure { drive, .. } => drive.period,
+        Motion::Spiral { drive, .. } => drive.period(),
+        Motion::Curvature { period, .. } | Motion::Poses { period, .. } => *period,
+        Motion::Still { .. } => 1.0,
     }
 }
 
-fn bends_at(d: &Drive, t: f64) -> Vec<Bend> {
-    match d {
-        Drive::Pressure { drive, map, k_b, seg_len, segs, max } => {
+fn bends_at(m: &Motion, t: f64) -> Vec<Bend> {
+    match m {
+        Motion::Pressure { drive, map, k_b, seg_len, segs, max } => {
             let p = |k: usize| drive.pressure(k, t).clamp(0.0, *max);
             let mut out = Vec::new();
             for m in &map.modules {
@@ -834,22 +850,23 @@ fn bends_at(d: &Drive, t: f64) -> Vec<Bend> {
             }
             out
         }
-        Drive::Curvature { eps, wavenumber, length, period, sign, mids } => mids
+        Motion::Curvature { eps, wavenumber, length, period, sign, mids } => mids
             .iter()
             .map(|&(s, len)| {
                 let kappa = eps / length * (TAU * (wavenumber * s / length + sign * t / period)).cos();
                 planar_bend(kappa * len)
             })
             .collect(),
-        Drive::Spiral { bend, period, sign, sections } => {
-            let phi = sign * TAU * t / period;
-            (0..*sections).map(|_| Bend { angle: *bend, dir: phi }).collect()
+        Motion::Spiral { drive: Drive::Spiral(a), sections } => {
+            let phi = a.orientation(t, false);
+            (0..*sections).map(|_| Bend { angle: a.bend, dir: phi }).collect()
         }
-        Drive::Poses { poses, period, .. } => {
+        Motion::Spiral { sections, .. } => vec![Bend { angle: 0.0, dir: 0.0 }; *sections],
+        Motion::Poses { poses, period, .. } => {
             let i = ((t / period).rem_euclid(1.0) * poses.len() as f64).floor() as usize;
             poses[i.min(poses.len() - 1)].clone()
         }
-        Drive::Still { groups } => vec![Bend { angle: 0.0, dir: 0.0 }; *groups],
+        Motion::Still { groups } => vec![Bend { angle: 0.0, dir: 0.0 }; *groups],
     }
 }
 

@@ -54,6 +54,6 @@ pub fn instantiate(design: Design) -> Instance {
         }
         _ => None,
     };
-    let chain = chain::build_driven(&design, airpaths.as_ref(), arm_path);
+    let chain = chain::build_driven(&design, airpaths.as_ref(), drive.as_ref(), arm_path);
     Instance { design, airpaths, drive, chain, spiral, arm, skin }
 }

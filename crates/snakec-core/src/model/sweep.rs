@@ -247,83 +247,6 @@ fn skin_metric(m: Metric, d: &Design) -> Option<f64> {
     }
 }
 
-/// Fast setters for fields the typed design holds directly. They return false when the
-/// design is of another family, which sends the point to the slow path.
-fn field_setter(path: &str) -> Option<fn(&mut Design, f64) -> bool> {
-    macro_rules! spiral {
-        ($f:ident) => {
-            |d: &mut Design, v: f64| match &mut d.body {
-                Body::Spiral(s) => {
-                    s.$f = v;
-                    true
-                }
-                _ => false,
-            }
-        };
-        (opt $f:ident) => {
-            |d: &mut Design, v: f64| match &mut d.body {
-                Body::Spiral(s) => {
-                    s.$f = Some(v);
-                    true
-                }
-                _ => false,
-            }
-        };
-    }
-    macro_rules! arm {
-        ($f:ident) => {
-            |d: &mut Design, v: f64| match &mut d.body {
-                Body::Arm(a) => {
-                    a.$f = v;
-                    true
-                }
-                _ => false,
-            }
-        };
-    }
-    Some(match path {
-        "spiral.twist" => spiral!(twist),
-        "spiral.section_length" => spiral!(section_length),
-        "spiral.radius" => spiral!(radius),
-        "spiral.chamber_inner_radius" => spiral!(chamber_inner_radius),
-        "spiral.chamber_outer_radius" => spiral!(chamber_outer_radius),
-        "spiral.chamber_span" => spiral!(chamber_span),
-        "spiral.tube_radius" => spiral!(tube_radius),
-        "spiral.ei" => spiral!(opt ei),
-        "arm.section_length" => arm!(section_length),
-        "arm.radius" => arm!(radius),
-        "arm.cable_offset" => arm!(cable_offset),
-        "arm.endcap_thickness" => arm!(endcap_thickness),
-        "arm.k_b" => arm!(k_b),
-        "arm.k_c" => arm!(k_c),
-        "waveform.bend" => |d: &mut Design, v: f64| {
-            d.waveform.bend = Some(v);
-            true
-        },
-        "waveform.period" => |d: &mut Design, v: f64| {
-            d.waveform.period = v;
-            true
-        },
-        "environment.pipe_diameter" => |d: &mut Design, v: f64| {
-            d.environment.pipe_diameter = Some(v);
-            true
-        },
-        "friction.mu_f" => |d: &mut Design, v: f64| {
-            d.friction.mu_f = v;
-            true
-        },
-        "friction.mu_b" => |d: &mut Design, v: f64| {
-            d.friction.mu_b = v;
-            true
-        },
-        "friction.mu_t" => |d: &mut Design, v: f64| {
-            d.friction.mu_t = v;
-            true
-        },
-        _ => return None,
-    })
-}
-
 /// Splits a dotted path into names and indices: `poses.0.bend.1` or `poses[0].bend[1]`.
 fn parts(path: &str) -> Vec<String> {
     path.replace('[', ".").replace(']', "").split('.').filter(|p| !p.is_empty()).map(str::to_string).collect()
@@ -350,7 +273,8 @@ fn field_kind(path: &str) -> Result<FieldKind, String> {
 }
 
 fn setter(path: &str) -> Option<Setter> {
-    if let Some(f) = field_setter(path) {
+    // Plain numbers go where the reader puts them.
+    if let Some(f) = design::typed::setter(path) {
         return Some(Setter::Field(f));
     }
     let ps = parts(path);

@@ -1,21 +1,9 @@
 //! Pins: no pin serves two functions, none takes the Serial port, and each can do its
 //! job on the board (PWM for valves, analog input for sensors).
 
+use crate::design::board::{pin_name, A0, PWM, SERIAL};
 use crate::design::Design;
 use crate::diag::{Code, Diagnostic};
-
-/// Mega 2560 pins with hardware PWM.
-const PWM: &[u8] = &[2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 44, 45, 46];
-/// First analog input as a digital number (A0 = 54).
-const A0: u8 = 54;
-
-pub fn pin_name(p: u8) -> String {
-    if p >= A0 {
-        format!("A{}", p - A0)
-    } else {
-        p.to_string()
-    }
-}
 
 pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
     let Some(fw) = &d.firmware else { return };
@@ -40,7 +28,7 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
         let field = *field;
         for (i, &p) in pins.iter().enumerate() {
             let path = || at(field, i);
-            if p <= 1 {
+            if SERIAL.contains(&p) {
                 out.push(
                     Diagnostic::error(
                         Code::PinConflict,
@@ -63,7 +51,7 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 used[word] |= bit;
             }
             match group {
-                0 if p > 1 && !PWM.contains(&p) => out.push(
+                0 if !SERIAL.contains(&p) && !PWM.contains(&p) => out.push(
                     Diagnostic::error(
                         Code::PinNotCapable,
                         format!("pin {} cannot do hardware PWM on the Mega 2560", pin_name(p)),
