@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const DESIGNS: &[&str] = &["snake6", "spiral6", "arm2", "hu2009"];
+const DESIGNS: &[&str] = &["snake6", "spiral6", "arm2", "hu2009", "nav2023"];
 
 fn design(name: &str) -> PathBuf {
     root().join("designs").join(format!("{name}.toml"))
