@@ -77,14 +77,19 @@ fn shards_concatenate_to_the_whole_sweep() {
 }
 
 #[test]
-fn invalid_points_leave_empty_cells() {
+fn invalid_points_have_no_row() {
     let d = scratch("sweep-invalid");
     // A bend of 0 is outside (0°, 360°].
     let csv =
         sweep(&d, "a.csv", &["designs/spiral6.toml", "--vary", "waveform.bend=0deg..20deg:10deg", "--metric", "pitch"]);
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[1], "0.0,");
-    assert!(!lines[2].ends_with(','));
+    assert_eq!(lines.len(), 3, "{csv}");
+    assert!(lines[1].starts_with("0.17453292519943295,") && !lines[1].ends_with(','), "{csv}");
+    // A body wider than the pipe (E0023, a check that asks the spiral model) has no
+    // row either: 30 mm is refused by `check --set`.
+    let csv = sweep(&d, "b.csv", &["designs/spiral6.toml", "--vary", "spiral.radius=20mm..30mm:5mm"]);
+    let radii: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(radii, ["0.02", "0.025"], "{csv}");
 }
 
 #[test]
@@ -180,5 +185,6 @@ fn bare_field_names_resolve_as_in_the_design_brief() {
         &["designs/spiral6.toml", "--vary", "bend=0deg..150deg:50deg", "--vary", "twist=0deg..180deg:90deg"],
     );
     assert!(csv.starts_with("waveform.bend,spiral.twist,"), "{csv}");
-    assert_eq!(csv.lines().count(), 1 + 4 * 3);
+    // A bend of 0 and a twist of 0 are outside their ranges: 3 × 2 of the 4 × 3 points.
+    assert_eq!(csv.lines().count(), 1 + 3 * 2, "{csv}");
 }

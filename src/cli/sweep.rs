@@ -134,7 +134,8 @@ pub fn run(a: SweepArgs) -> Exit {
     };
     let secs = started.elapsed().as_secs_f64();
     eprintln!(
-        "wrote {} rows to {} ({:.0} points/s, {} path)",
+        "wrote {} rows of {} points to {} ({:.0} points/s, {} path)",
+        stats.points - stats.invalid,
         stats.points,
         out_path.display(),
         stats.points as f64 / secs.max(1e-9),
@@ -142,11 +143,11 @@ pub fn run(a: SweepArgs) -> Exit {
     );
     if stats.invalid > 0 {
         let (n, verb) = if stats.invalid == 1 {
-            ("point is not a valid design", "its")
+            ("point is not a valid design", "it has")
         } else {
-            ("points are not valid designs", "their")
+            ("points are not valid designs", "they have")
         };
-        eprintln!("{} {n}; {verb} metric cells are empty. The first:", stats.invalid);
+        eprintln!("{} {n} (`snakec check --set` refuses it); {verb} no row. The first:", stats.invalid);
         if let Some(ds) = first_error {
             print_diagnostics(plan.sources(), &ds);
         }

@@ -420,7 +420,7 @@ fn arm(d: &mut Design) -> Option<&mut Arm> {
 }
 
 /// The number at a dotted path of the checked tree, if the design has one.
-fn number_at(tree: &C, path: &str) -> Option<f64> {
+pub fn number_at(tree: &C, path: &str) -> Option<f64> {
     let mut node = tree;
     for key in path.split('.') {
         match &node.v {

@@ -10,8 +10,9 @@
 //!   change the design's structure, table entries): the values are written as
 //!   `--set` overrides and the design goes through [`crate::design::load`] again.
 //!
-//! Rows are in row-major order of the grid, the first `--vary` outermost, whatever the
-//! thread count: chunks are computed in parallel and joined in order. A shard K/N is
+//! A point that is not a valid design (what `check --set` would refuse) has no row; the
+//! plot data keeps it, as NaN metrics. Rows are in row-major order of the grid, the
+//! first `--vary` outermost, whatever the thread count: chunks are computed in parallel and joined in order. A shard K/N is
 //! the K-th of N contiguous row ranges, so shards concatenate to the whole CSV.
 
 use crate::design::spec::{self, Ty};
@@ -484,8 +485,8 @@ impl Plan {
         }
     }
 
-    /// Evaluates rows `range` into CSV text, with the grid values and metric values
-    /// handed to `sink` (for plots) when given.
+    /// Evaluates rows `range` into CSV text (valid points only), with the grid values
+    /// and metric values of every point handed to `sink` (for plots) when given.
     pub fn rows(
         &self,
         range: std::ops::Range<u64>,
@@ -507,6 +508,7 @@ impl Plan {
         let mut b_idx = vec![0usize; BLOCK * na];
         let mut b_vals = vec![0.0f64; BLOCK * na];
         let mut b_m = vec![0.0f64; BLOCK * nm];
+        let mut b_valid = [false; BLOCK];
         let mut diags = Vec::new();
         let mut buf = zmij::Buffer::new();
         // An odometer over the grid indices: the last axis turns fastest.
@@ -547,6 +549,7 @@ impl Plan {
                     }
                 };
                 let ms = &mut b_m[r * nm..(r + 1) * nm];
+                b_valid[r] = valid;
                 if valid {
                     let mut missing = false;
                     for (slot, &m) in ms.iter_mut().zip(&self.metrics) {
@@ -562,7 +565,8 @@ impl Plan {
                     }
                 }
             }
-            for r in 0..n {
+            // A point that `check` would refuse has no row: a sweep never answers there.
+            for r in (0..n).filter(|&r| b_valid[r]) {
                 for k in 0..na {
                     if k > 0 {
                         out.push(',');
