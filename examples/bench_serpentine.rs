@@ -1,7 +1,7 @@
 //! Benchmark of the serpentine simulator (run by bench/run.sh; numbers go in the notes).
 //!
-//! 1. The §4.2.3 robot (navigation defaults): simulated seconds per wall second, one
-//!    environment and a rayon batch.
+//! 1. The §4.2.3 robot (designs/nav2023.toml, default navigation settings): simulated
+//!    seconds per wall second, one environment and a rayon batch.
 //! 2. PyElastica's continuum snake: snakec driven by the curvature wave the Cosserat rod
 //!    actually made (fitted by bench/pyelastica_snake.py), same length, friction,
 //!    gravity and period; speeds and wall times side by side.
@@ -10,15 +10,29 @@
 //!
 //! Usage: cargo run --release --example bench_serpentine -- [pyelastica.json [kinematic_snake.json]]
 use snakec_core::design::{FrictionLaw, Inertia};
-use snakec_core::model::navigation::{Action, BatchEnv, NavConfig, NavEnv};
+use snakec_core::diag::Sources;
+use snakec_core::model::navigation::{Action, BatchEnv, NavEnv, NavSettings};
 use snakec_core::model::serpentine::{simulate, CurvatureSeries, CurvatureWave, Params, Serpentine};
+use snakec_core::model::Instance;
 use std::time::Instant;
+
+/// designs/nav2023.toml with the given inertia, through `snakec_core::check`.
+fn nav2023(inertia: &str) -> Instance {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/designs/nav2023.toml");
+    let mut sources = Sources::default();
+    let file = sources.add(path, std::fs::read_to_string(path).expect("read designs/nav2023.toml"));
+    let set = sources.add("--set", format!("simulation.inertia=\"{inertia}\""));
+    let (inst, diags) = snakec_core::check(&sources, file, &[set]);
+    inst.unwrap_or_else(|| panic!("nav2023: {diags:?}"))
+}
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    for inertia in [Inertia::QuasiStatic, Inertia::Full] {
-        let cfg = NavConfig { inertia, ..NavConfig::default() };
-        let mut env = NavEnv::new(cfg.clone());
+    for (inertia, word) in [(Inertia::QuasiStatic, "quasi-static"), (Inertia::Full, "full")] {
+        let inst = nav2023(word);
+        let cfg = NavSettings::default();
+        let mut env = NavEnv::from_instance(&inst, cfg.clone()).expect("nav2023 navigates");
+        let period = env.period();
         env.reset([0.8, 0.1]);
         let a = Action { b1: 0.0, b2: 0.0, c: 1.0 };
         let periods = 60;
@@ -31,7 +45,7 @@ fn main() {
             }
             wall = wall.min(t0.elapsed().as_secs_f64());
         }
-        let sim_s = periods as f64 * cfg.period;
+        let sim_s = periods as f64 * period;
         println!(
             "nav robot ({inertia:?}, {} elements, {} steps/period): single env {:.0} sim-s/wall-s (best of 3); COM speed {:.4} m/s",
             cfg.elements,
@@ -40,7 +54,7 @@ fn main() {
             env.travelled() / sim_s
         );
         let n = 64;
-        let mut batch = BatchEnv::new(cfg.clone(), n);
+        let mut batch = BatchEnv::from_instance(&inst, cfg.clone(), n).expect("nav2023 navigates");
         let targets: Vec<[f64; 2]> = (0..n).map(|i| [0.5 * (i as f64).cos(), 0.5 * (i as f64).sin().abs()]).collect();
         batch.reset(&targets);
         let actions: Vec<Action> =
@@ -63,7 +77,7 @@ fn main() {
             let threads = pool.map_or(rayon::current_num_threads(), |p| p.current_num_threads());
             println!(
                 "nav robot ({inertia:?}): batch of {n}, {label} ({threads}): {:.0} sim-s/wall-s in total",
-                (n * steps) as f64 * cfg.period / wall
+                (n * steps) as f64 * period / wall
             );
         }
     }

@@ -1,74 +1,55 @@
-//! The locomotion-and-navigation environment of §4.2.2, as a reset/step API.
+//! The locomotion-and-navigation environment of §4.2.2, as a reset/step API, built from
+//! any planar design driven by sinusoids (e.g. designs/nav2023.toml, the §4.2.3 robot).
+//!
+//! The robot is the design's instance: its simulator is the one `snakec simulate` runs
+//! ([`serpentine::for_design`]: routing from the air-path map, K_b, lengths, friction
+//! from `friction::ground`, gravity, inertia and friction law from `[simulation]`), and
+//! its pressures are the design's drive ([`waveform::Drive`]). Only the task is set
+//! here ([`NavSettings`]):
 //!
 //! - action a = (b_a1, b_a2, c) (eq 4.10), b_a ∈ [−b_m, b_m], c ∈ {−1, 1}; the four path
-//!   biases follow eq 4.11: b1, b3 = max(0, b_a1), −min(0, b_a1); b2, b4 likewise;
-//! - each action holds for one period; the pressures follow eq 4.9,
-//!   p_i = p_m sin(c·2πt_r/T + (i−1)π/2) + b_i,pre + (b_i − b_i,pre)·t_r/T, so the bias
-//!   ramps from the previous period's value and the pressures are continuous across
-//!   periods, even when c flips;
+//!   biases follow eq 4.11 ([`action_biases`]);
+//! - each action holds for one period T; path k carries the design's unbiased sinusoid
+//!   plus the bias ramp of eq 4.9 ([`bias_ramp`]) from the previous period's bias, so
+//!   pressures stay continuous across periods, even when c flips. c = +1 plays the
+//!   design's wave (its `phase`), c = −1 the reversed one;
+//! - b_m is half the amplitude: snakec's sinusoid swings 0..amplitude, i.e. ±amplitude/2
+//!   about its mean, which is the p_m of eq 4.9 as printed, and §4.2.3 sets b_m = p_m. A
+//!   design with firmware gets at most `max_pressure` − amplitude, so that no bias is
+//!   clipped by the firmware. The design's steady steering bias is not used: the
+//!   agent's biases take its place;
 //! - state (eq 4.12): (ΔX, ΔY, Δθ, b_a1 of the last two steps, b_a2 of the last two);
 //! - reward (eq 4.13–4.14) with w1 = −0.15, w2 = −1, R_g = 50 (§4.2.3);
 //! - the episode ends when the COM comes within 0.03 m of the target or after 150 s;
 //! - the back-step map f(a) = (b_a1, b_a2, −c) (§4.2.3).
-//!
-//! The robot is the §4.2.3 one: six 80 mm modules with 4 mm links (L = 0.5 m),
-//! ρ = 1.08 kg/m, μ_f:μ_b:μ_t = 1:1:1.5, p_m = b_m = 276 kPa, K_b = 0.058 /(kPa·m),
-//! T = 1 s, routed by Table 2.1 with the chamber layout of DESIGN §1.
-//!
-//! Eq 4.9 is taken literally: the sinusoid swings ±p_m about the bias, so Δp across a
-//! segment swings ±2p_m and |κ| reaches 2·K_b·p_m ≈ 32 /m at the defaults.
 
-use super::serpentine::{Curvature, Params, PressureCoupling, Serpentine};
-use crate::design::{ChamberPos, FrictionLaw, Inertia, Side};
+use super::serpentine::{self, DesignCurvature, PressureLaw, Serpentine};
+use super::waveform::{action_biases, bias_ramp, Drive, PressureDrive};
+use super::Instance;
+use crate::design::{Body, WaveKind};
 use rayon::prelude::*;
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-/// Settings of the environment; `Default` is §4.2.3.
+/// The task of §4.2.2–4.2.3, apart from the robot; `Default` is §4.2.3.
 #[derive(Clone, Debug)]
-pub struct NavConfig {
-    pub modules: usize,
-    pub module_length: f64,
-    pub link_length: f64,
-    /// ρ of §4.2.3, kg/m. Friction and inertia both scale with it, so it cancels out
-    /// of the COM dynamics; it is kept so the configuration reads like the text.
-    pub line_density: f64,
-    pub mu_f: f64,
-    pub mu_b: f64,
-    pub mu_t: f64,
-    /// Sinusoid amplitude p_m, Pa.
-    pub p_m: f64,
-    /// Largest bias b_m, Pa.
-    pub b_m: f64,
-    /// K_b of eq 4.6, 1/(Pa·m).
-    pub k_b: f64,
-    pub period: f64,
-    pub gravity: f64,
-    pub inertia: Inertia,
+pub struct NavSettings {
+    /// Body elements of the simulator (replaces the design's `simulation.body_points`).
     pub elements: usize,
+    /// Simulator steps per period (replaces the design's `simulation.steps_per_period`).
     pub steps_per_period: usize,
+    /// ε of eq 4.13, m.
     pub target_radius: f64,
+    /// Episode limit, s.
     pub time_limit: f64,
     pub w1: f64,
     pub w2: f64,
+    /// R_g of eq 4.13.
     pub success_reward: f64,
 }
 
-impl Default for NavConfig {
+impl Default for NavSettings {
     fn default() -> Self {
-        NavConfig {
-            modules: 6,
-            module_length: 0.080,
-            link_length: 0.004,
-            line_density: 1.08,
-            mu_f: 1.0,
-            mu_b: 1.0,
-            mu_t: 1.5,
-            p_m: 276e3,
-            b_m: 276e3,
-            k_b: 0.058e-3,
-            period: 1.0,
-            gravity: 9.81,
-            inertia: Inertia::Full,
+        NavSettings {
             elements: 125,
             steps_per_period: 100,
             target_radius: 0.03,
@@ -77,12 +58,6 @@ impl Default for NavConfig {
             w2: -1.0,
             success_reward: 50.0,
         }
-    }
-}
-
-impl NavConfig {
-    pub fn length(&self) -> f64 {
-        self.modules as f64 * self.module_length + self.modules.saturating_sub(1) as f64 * self.link_length
     }
 }
 
@@ -111,51 +86,31 @@ pub struct StepResult {
     pub success: bool,
 }
 
-/// The eq 4.9 drive of one period, turned into curvature.
+/// The drive of one actuation period (eq 4.9): the wave, and the bias ramp from b_pre
+/// to b that starts at t0. The wave runs on absolute time; since every simulated period
+/// starts at a multiple of T (an episode ends at a success), that is eq 4.9's t_r.
 #[derive(Clone, Debug)]
-pub struct NavCurvature {
-    pub coupling: PressureCoupling,
-    pub p_m: f64,
-    pub period: f64,
-    pub t0: f64,
-    pub c: f64,
-    pub b_pre: [f64; 4],
-    pub b: [f64; 4],
+struct Period {
+    wave: PressureDrive,
+    t0: f64,
+    b_pre: [f64; 4],
+    b: [f64; 4],
 }
 
-impl NavCurvature {
-    /// Path pressures and their rates at time t (eq 4.9).
-    pub fn pressures(&self, t: f64) -> ([f64; 4], [f64; 4]) {
-        let w = TAU / self.period;
-        let tr = (t - self.t0).clamp(0.0, self.period);
-        let mut p = [0.0; 4];
-        let mut pd = [0.0; 4];
-        for i in 0..4 {
-            let arg = self.c * w * tr + i as f64 * FRAC_PI_2;
-            p[i] = self.p_m * arg.sin() + self.b_pre[i] + (self.b[i] - self.b_pre[i]) * tr / self.period;
-            pd[i] = self.p_m * self.c * w * arg.cos() + (self.b[i] - self.b_pre[i]) / self.period;
+impl Period {
+    /// Path pressures and their rates at time t. The wave is the design's own; its rate
+    /// is a central difference as in [`serpentine::for_design`], while the ramp's rate is
+    /// its slope, so that the rate stays whole at the period's ends.
+    fn fill(&self, t: f64, p: &mut [f64], pd: &mut [f64]) {
+        let period = self.wave.period;
+        let h = 1e-6 * period;
+        let tr = (t - self.t0).clamp(0.0, period);
+        for k in 0..4 {
+            p[k] = self.wave.base(k + 1, t) + bias_ramp(self.b_pre[k], self.b[k], tr, period);
+            pd[k] = (self.wave.base(k + 1, t + h) - self.wave.base(k + 1, t - h)) / (2.0 * h)
+                + (self.b[k] - self.b_pre[k]) / period;
         }
-        (p, pd)
     }
-}
-
-impl Curvature for NavCurvature {
-    fn fill(&self, t: f64, kappa: &mut [f64], kdot: &mut [f64]) {
-        let (p, pd) = self.pressures(t);
-        self.coupling.apply(&p, &pd, kappa, kdot);
-    }
-}
-
-/// Table 2.1 (one row per module type) with chambers LP, LD, RP, RD.
-fn table_2_1() -> (Vec<ChamberPos>, Vec<Vec<usize>>) {
-    let layout = vec![
-        ChamberPos { side: Side::Left, segment: 0 },
-        ChamberPos { side: Side::Left, segment: 1 },
-        ChamberPos { side: Side::Right, segment: 0 },
-        ChamberPos { side: Side::Right, segment: 1 },
-    ];
-    let rows = vec![vec![3, 2, 1, 4], vec![2, 1, 4, 3], vec![1, 4, 3, 2], vec![4, 3, 2, 1]];
-    (layout, rows)
 }
 
 fn wrap(a: f64) -> f64 {
@@ -169,9 +124,16 @@ fn wrap(a: f64) -> f64 {
 
 /// One environment.
 pub struct NavEnv {
-    pub cfg: NavConfig,
-    pub sim: Serpentine<NavCurvature>,
+    pub settings: NavSettings,
+    /// The design's simulator; its pressure law is replaced at every step.
+    pub sim: Serpentine<DesignCurvature>,
     pub target: [f64; 2],
+    /// The design's unbiased drive: what c = +1 plays.
+    drive: PressureDrive,
+    /// b_m of eq 4.10, Pa.
+    max_bias: f64,
+    /// The drive of the period under way.
+    current: Period,
     /// b_a1 and b_a2 of the last two steps, newest first.
     hist: [[f64; 2]; 2],
     dl0: f64,
@@ -180,46 +142,85 @@ pub struct NavEnv {
 }
 
 impl NavEnv {
-    pub fn new(cfg: NavConfig) -> Self {
-        let (layout, rows) = table_2_1();
-        let chamber_paths: Vec<Vec<usize>> = (0..cfg.modules).map(|m| rows[m % rows.len()].clone()).collect();
-        let coupling = PressureCoupling::new(
-            &layout,
-            &chamber_paths,
-            4,
-            cfg.module_length,
-            cfg.link_length,
-            cfg.k_b,
-            cfg.elements,
-        );
-        let curvature =
-            NavCurvature { coupling, p_m: cfg.p_m, period: cfg.period, t0: 0.0, c: 1.0, b_pre: [0.0; 4], b: [0.0; 4] };
-        let params = Params {
-            length: cfg.length(),
-            period: cfg.period,
-            mu_f: cfg.mu_f,
-            mu_b: cfg.mu_b,
-            mu_t: cfg.mu_t,
-            gravity: cfg.gravity,
-            inertia: cfg.inertia,
-            law: FrictionLaw::Hu,
-            delta_rel: 1e-3,
+    /// The environment of a planar design driven by sinusoids on four paths; any other
+    /// design is refused, with the reason.
+    pub fn from_instance(inst: &Instance, settings: NavSettings) -> Result<NavEnv, String> {
+        let d = &inst.design;
+        let Body::Planar(body) = &d.body else {
+            return Err(format!("{}: navigation needs a planar design, not a {} one", d.name, d.family.as_str()));
         };
-        let sim = Serpentine::new(params, curvature, cfg.elements);
-        let mut env =
-            NavEnv { cfg, sim, target: [0.0, 0.5], hist: [[0.0; 2]; 2], dl0: 1.0, done: false, start: [0.0; 2] };
+        if d.waveform.kind != WaveKind::Sinusoidal {
+            return Err(format!(
+                "{}: navigation plays the sinusoids of eq 4.9, but the design's waveform is `{}`",
+                d.name,
+                d.waveform.kind.as_str()
+            ));
+        }
+        if body.paths != 4 {
+            return Err(format!(
+                "{}: eq 4.11 puts two biases on four air paths, but the design has {}",
+                d.name, body.paths
+            ));
+        }
+        let Some(Drive::Planar(drive)) = &inst.drive else {
+            return Err(format!("{}: the design has no pressure drive", d.name));
+        };
+        let drive = drive.clone();
+        // The task's resolution replaces the design's; everything else is the design's.
+        let mut at_resolution = d.clone();
+        at_resolution.simulation.body_points = settings.elements;
+        let sim = serpentine::for_design(&at_resolution, inst.airpaths.as_ref())
+            .ok_or_else(|| format!("{}: the design has no air-path map to turn pressures into curvature", d.name))?;
+        let headroom = d.firmware.as_ref().and_then(|f| f.max_pressure).map_or(f64::INFINITY, |m| m - drive.amplitude);
+        let max_bias = (0.5 * drive.amplitude).min(headroom).max(0.0);
+        let current = Period { wave: drive.clone(), t0: 0.0, b_pre: [0.0; 4], b: [0.0; 4] };
+        let mut env = NavEnv {
+            settings,
+            sim,
+            target: [0.0, 0.5],
+            drive,
+            max_bias,
+            current,
+            hist: [[0.0; 2]; 2],
+            dl0: 1.0,
+            done: false,
+            start: [0.0; 2],
+        };
         env.reset([0.0, 0.5]);
-        env
+        Ok(env)
+    }
+
+    /// b_m of eq 4.10, Pa.
+    pub fn max_bias(&self) -> f64 {
+        self.max_bias
+    }
+
+    /// The actuation period T, s.
+    pub fn period(&self) -> f64 {
+        self.drive.period
+    }
+
+    /// Path pressures of the current period's drive at time t, Pa.
+    pub fn pressures(&self, t: f64) -> [f64; 4] {
+        let (mut p, mut pd) = ([0.0; 4], [0.0; 4]);
+        self.current.fill(t, &mut p, &mut pd);
+        p
+    }
+
+    /// Makes the simulator play the current period.
+    fn install(&mut self) {
+        let period = self.current.clone();
+        let law: PressureLaw = Box::new(move |t, p, pd| period.fill(t, p, pd));
+        if let DesignCurvature::Pressure(pn) = &mut self.sim.curvature {
+            pn.drive = law;
+        }
     }
 
     /// Starts an episode: COM at the origin heading along +X, the static shape of t = 0
-    /// with zero biases, zero action history, and the given target.
+    /// with zero biases and c = +1, zero action history, and the given target.
     pub fn reset(&mut self, target: [f64; 2]) -> [f64; 7] {
-        let cv = &mut self.sim.curvature;
-        cv.t0 = 0.0;
-        cv.c = 1.0;
-        cv.b_pre = [0.0; 4];
-        cv.b = [0.0; 4];
+        self.current = Period { wave: self.drive.clone(), t0: 0.0, b_pre: [0.0; 4], b: [0.0; 4] };
+        self.install();
         self.sim.reset(0.0, 0.0, 0.0, 0.0);
         self.target = target;
         self.hist = [[0.0; 2]; 2];
@@ -261,25 +262,20 @@ impl NavEnv {
 
     /// Applies one action for one period (or until the target is reached).
     pub fn step(&mut self, a: Action) -> StepResult {
-        let bm = self.cfg.b_m;
+        let bm = self.max_bias;
         let (b1, b2) = (a.b1.clamp(-bm, bm), a.b2.clamp(-bm, bm));
-        let c = if a.c >= 0.0 { 1.0 } else { -1.0 };
-        let t = self.sim.state.t;
-        {
-            let cv = &mut self.sim.curvature;
-            cv.b_pre = cv.b;
-            cv.b = [b1.max(0.0), b2.max(0.0), -b1.min(0.0), -b2.min(0.0)];
-            cv.c = c;
-            cv.t0 = t;
-        }
+        let wave = if a.c >= 0.0 { self.drive.clone() } else { self.drive.reversed() };
+        let b_pre = self.current.b;
+        self.current = Period { wave, t0: self.sim.state.t, b_pre, b: action_biases(b1, b2) };
+        self.install();
         // The drive changed at t: the cached quasi-static solution there is stale.
         self.sim.invalidate();
-        let dt = self.cfg.period / self.cfg.steps_per_period as f64;
+        let dt = self.period() / self.settings.steps_per_period as f64;
         let mut success = false;
         if !self.done {
-            for _ in 0..self.cfg.steps_per_period {
+            for _ in 0..self.settings.steps_per_period {
                 self.sim.step(dt);
-                if self.distance() <= self.cfg.target_radius {
+                if self.distance() <= self.settings.target_radius {
                     success = true;
                     break;
                 }
@@ -290,23 +286,24 @@ impl NavEnv {
         let s = self.observe();
         let d = s[2].abs();
         let dr = if d <= FRAC_PI_2 { d } else { PI - d };
-        let mut reward = self.cfg.w1 * dl / self.dl0 + self.cfg.w2 * 2.0 * dr / PI;
+        let mut reward = self.settings.w1 * dl / self.dl0 + self.settings.w2 * 2.0 * dr / PI;
         if success {
-            reward += self.cfg.success_reward;
+            reward += self.settings.success_reward;
         }
-        self.done = self.done || success || self.sim.state.t >= self.cfg.time_limit - 1e-9;
+        self.done = self.done || success || self.sim.state.t >= self.settings.time_limit - 1e-9;
         StepResult { state: s, reward, done: self.done, success }
     }
 }
 
-/// Many independent environments stepped in parallel (rayon).
+/// Many independent environments of one design stepped in parallel (rayon).
 pub struct BatchEnv {
     pub envs: Vec<NavEnv>,
 }
 
 impl BatchEnv {
-    pub fn new(cfg: NavConfig, n: usize) -> Self {
-        BatchEnv { envs: (0..n).map(|_| NavEnv::new(cfg.clone())).collect() }
+    pub fn from_instance(inst: &Instance, settings: NavSettings, n: usize) -> Result<BatchEnv, String> {
+        let envs = (0..n).map(|_| NavEnv::from_instance(inst, settings.clone())).collect::<Result<_, _>>()?;
+        Ok(BatchEnv { envs })
     }
 
     pub fn reset(&mut self, targets: &[[f64; 2]]) -> Vec<[f64; 7]> {
