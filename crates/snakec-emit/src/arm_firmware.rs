@@ -7,7 +7,6 @@ use super::firmware::{c_float, pin_list, render, ticks_per_line};
 use super::Artifact;
 use minijinja::context;
 use snakec_core::design::Body;
-use snakec_core::model::cable_steps::CableTimeline;
 use snakec_core::model::Instance;
 
 const SKETCH: &str = include_str!("../../../templates/firmware/arm.ino.j2");
@@ -37,7 +36,7 @@ pub fn max_steps_per_tick(steps: &[Vec<i32>], period_ticks: u64) -> i64 {
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let d = &inst.design;
     let (Body::Arm(arm), Some(fw)) = (&d.body, &d.firmware) else { return };
-    let Some(timeline) = CableTimeline::of(d, arm, inst.arm.as_ref(), fw.samples) else { return };
+    let Some(timeline) = &inst.cables else { return };
     let cables = arm.sections * arm.cables;
     let steps = timeline.steps();
     let loop_period_us = (1e6 / fw.loop_rate).round().max(1.0) as u64;

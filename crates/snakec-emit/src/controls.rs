@@ -15,11 +15,6 @@ use super::Artifact;
 use snakec_core::model::Instance;
 use std::fmt::Write;
 
-/// Rows per period.
-pub fn samples(inst: &Instance) -> usize {
-    inst.design.firmware.as_ref().map(|f| f.samples).unwrap_or(64).max(2)
-}
-
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let c = &inst.chain;
     let names = actuator_names(c);
@@ -29,7 +24,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         s.push_str(a);
     }
     s.push('\n');
-    let rows = samples(inst);
+    let rows = inst.samples;
     let period = c.period();
     for i in 0..rows {
         let t = i as f64 * period / rows as f64;

@@ -8,7 +8,6 @@ use super::Artifact;
 use minijinja::{context, Environment};
 use snakec_core::design::board::pin_name;
 use snakec_core::design::checks::sensor::sensor_range;
-use snakec_core::design::Firmware;
 use snakec_core::model::waveform::Drive;
 use snakec_core::model::Instance;
 
@@ -28,17 +27,6 @@ pub fn counts(p: f64, full_scale: f64) -> f64 {
 /// Inverse of [`counts`]: gauge pressure of an ADC reading, Pa.
 pub fn pressure_of_counts(c: f64, full_scale: f64) -> f64 {
     (c / 1024.0 - 0.1) / 0.8 * full_scale
-}
-
-/// Table samples of channel `ch`: the drive clamped to [0, max], in whole counts.
-pub fn table(drive: &Drive, ch: usize, samples: usize, reverse: bool, max: f64, full_scale: f64) -> Vec<u16> {
-    (0..samples)
-        .map(|j| {
-            let t = j as f64 * drive.period() / samples as f64;
-            let p = drive.pressure(ch, t, reverse).clamp(0.0, max);
-            counts(p, full_scale).round() as u16
-        })
-        .collect()
 }
 
 /// Longest telemetry line: t_ms (10 digits), set and meas as ",-689.48" (8 each),
@@ -74,10 +62,14 @@ pub(super) fn c_float(x: f64) -> String {
     }
 }
 
-fn rows(drive: &Drive, fw: &Firmware, reverse: bool, max: f64, fs: f64) -> Vec<minijinja::Value> {
-    (0..drive.channels())
-        .map(|ch| {
-            let t = table(drive, ch, fw.samples, reverse, max, fs);
+/// One table per channel: the sampled drive (already clamped to [0, max]) in whole
+/// ADC counts.
+fn rows(tables: &[Vec<f64>], fs: f64) -> Vec<minijinja::Value> {
+    tables
+        .iter()
+        .enumerate()
+        .map(|(ch, pressures)| {
+            let t: Vec<u16> = pressures.iter().map(|&p| counts(p, fs).round() as u16).collect();
             let peak = t.iter().map(|&c| pressure_of_counts(c as f64, fs)).fold(0.0, f64::max);
             let values = t
                 .chunks(PER_LINE)
@@ -91,7 +83,7 @@ fn rows(drive: &Drive, fw: &Firmware, reverse: bool, max: f64, fs: f64) -> Vec<m
 
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let d = &inst.design;
-    let (Some(fw), Some(drive)) = (&d.firmware, &inst.drive) else { return };
+    let (Some(fw), Some(drive), Some(tables)) = (&d.firmware, &inst.drive, &inst.tables) else { return };
     // Validation guarantees a pressure limit and a known sensor for pneumatic robots.
     let (Some(max), Some(fs)) = (fw.max_pressure, sensor_range(&fw.sensor)) else { return };
     let n = drive.channels();
@@ -145,8 +137,8 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         valve_pins => pin_list(&fw.valve_pins[..n.min(fw.valve_pins.len())]),
         sensor_pins => pin_list(&fw.sensor_pins[..n.min(fw.sensor_pins.len())]),
         tables => vec![
-            context! { name => "WAVE_FWD", rows => rows(drive, fw, false, max, fs) },
-            context! { name => "WAVE_BWD", rows => rows(drive, fw, true, max, fs) },
+            context! { name => "WAVE_FWD", rows => rows(&tables.forward, fs) },
+            context! { name => "WAVE_BWD", rows => rows(&tables.backward, fs) },
         ],
     };
     render(&d.name, [SKETCH, WAVEFORM_H, CONFIG_H], &ctx, out);
@@ -202,9 +194,12 @@ mod tests {
         };
         let drive = Drive::Planar(p);
         let max = 150e3;
-        for ch in 0..4 {
-            for reverse in [false, true] {
-                let t = table(&drive, ch, 64, reverse, max, FS);
+        let tables = drive.tables(64, max);
+        for table in [&tables.forward, &tables.backward] {
+            for row in rows(table, FS) {
+                let t: Vec<u16> =
+                    row.get_attr("values").unwrap().to_string().split(',').map(|v| v.trim().parse().unwrap()).collect();
+                assert_eq!(t.len(), 64);
                 assert!(t.iter().all(|&c| c as f64 <= counts(max, FS) + 0.5 && c as f64 >= counts(0.0, FS) - 0.5));
                 assert!(t.iter().any(|&c| c == counts(max, FS).round() as u16), "the clamp was not reached");
             }

@@ -17,6 +17,7 @@ pub mod mjcf;
 pub mod model_json;
 pub mod num;
 pub mod plots;
+pub mod simulation;
 pub mod urdf;
 pub mod waveforms_svg;
 

@@ -11,8 +11,7 @@ use super::airpaths_json::ordinal;
 use super::{mesh_preview, num, Artifact};
 use serde::Serialize;
 use snakec_core::design::{Body, Design};
-use snakec_core::dims::printability::{self, Group};
-use snakec_core::model::airpath::{self, AirPathMap};
+use snakec_core::dims::printability::Group;
 use snakec_core::model::Instance;
 use snakec_geometry::bellows::ModuleGeometry;
 use snakec_geometry::booleans::Solid;
@@ -69,18 +68,6 @@ fn on_bed(s: &Solid) -> Mesh {
     m
 }
 
-/// The routing rows per module type, as the air-path map resolved them.
-fn routing(inst: &Instance) -> Option<Vec<Vec<usize>>> {
-    match (&inst.airpaths, &inst.design.body) {
-        (Some(AirPathMap::Planar(m)), _) => Some(m.routing.clone()),
-        (_, Body::Planar(p)) => match &p.routing {
-            snakec_core::design::Routing::Table(rows) => Some(rows.clone()),
-            snakec_core::design::Routing::Auto => airpath::synthesize(p).ok(),
-        },
-        _ => None,
-    }
-}
-
 /// Every part of a design, and what is cast from the molds.
 /// Manifold numbers every mesh from one process-wide counter and its boolean results
 /// depend on how those numbers interleave, so two robots meshed at once (parallel
@@ -95,14 +82,14 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
     let mut casts = Vec::new();
     let mut scales = None;
     // Parts that cannot be made are left out; the design check has said why.
-    let spoiled: Vec<Group> = printability::problems(d).into_iter().map(|p| p.group).collect();
+    let spoiled: Vec<Group> = inst.printability.iter().map(|p| p.group).collect();
     let ok = |g: Group| !spoiled.contains(&g);
     let part =
         |name: &str, what: String, count: usize, s: &Solid| Part { name: name.into(), what, count, mesh: on_bed(s) };
     match &d.body {
         Body::Planar(p) => {
             let g = ModuleGeometry::from_design(p);
-            if let Some(rows) = routing(inst).filter(|_| ok(Group::Modules)) {
+            if let Some(rows) = inst.routing.clone().filter(|_| ok(Group::Modules)) {
                 for (k, row) in rows.iter().enumerate().take(p.modules) {
                     let count = (0..p.modules).filter(|m| m % rows.len() == k).count();
                     let name = format!("module-{}", ordinal(k + 1));

@@ -13,6 +13,7 @@ use snakec_core::design::{Body, Design};
 use snakec_core::model::airpath::AirPathMap;
 use snakec_core::model::arm::{ArmModel, CableLengths};
 use snakec_core::model::friction::SkinModel;
+use snakec_core::model::serpentine::Summary;
 use snakec_core::model::spiral::SpiralModel;
 use snakec_core::model::Instance;
 
@@ -72,21 +73,9 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
             }),
         );
     }
-    if let Some(sp) = snakec_core::model::serpentine::predict(d, inst.airpaths.as_ref()) {
+    if let Some(sp) = &inst.serpentine {
         // Serpentine COM dynamics (eq 4.3-4.8) over `simulation.periods`.
-        m.insert(
-            "serpentine".into(),
-            json!({
-                "periods": sp.periods,
-                "inertia": d.simulation.inertia.as_str(),
-                "froude": r(sp.froude),
-                "speed_m_per_s": r(sp.speed),
-                // Below 1e-9 rad/s a turn is round-off, not physics; keep it out of goldens.
-                "turning_rate_rad_per_s": if sp.turning_rate.abs() < 1e-9 { 0.0 } else { r(sp.turning_rate) },
-                "travel_vs_heading_deg": num::deg(sp.travel_vs_heading),
-                "friction": ground_friction(d),
-            }),
-        );
+        m.insert("serpentine".into(), Value::Object(serpentine(inst, sp)));
     }
     if let Some(sp) = &inst.spiral {
         m.insert("spiral".into(), spiral(sp));
@@ -126,12 +115,7 @@ fn spiral(s: &SpiralModel) -> Value {
             "interference_m": r(p.interference),
         })
     });
-    let contacts: Vec<Value> = (1..=s.sections)
-        .map(|i| {
-            let x = snakec_core::model::spiral::point(&s.shape.frames, s.shape.kappa, i, s.section_length / 2.0);
-            v3(&f.from_base.transform_point(&x.into()).coords)
-        })
-        .collect();
+    let contacts: Vec<Value> = s.contact_points.iter().map(v3).collect();
     json!({
         "bend_rad": r(s.bend),
         "twist_signed_rad": r(s.twist),
@@ -149,7 +133,7 @@ fn spiral(s: &SpiralModel) -> Value {
         "screw": {
             "rotation_per_section_rad": r(s.screw.omega),
             "advance_per_section_m": r(s.screw.advance),
-            "pitch_m": r(snakec_core::model::spiral::pitch(&s.screw)),
+            "pitch_m": r(s.pitch),
         },
         "properties": {
             "p5_1_z_dot_gx": {"value": r(c1), "spread": r(s1)},
@@ -170,10 +154,24 @@ fn spiral(s: &SpiralModel) -> Value {
     })
 }
 
-/// The ground friction the locomotion models use, and where it comes from.
-pub fn ground_friction(d: &snakec_core::design::Design) -> Value {
-    let g = snakec_core::model::friction::ground(d);
-    json!({"source": g.source, "mu_f": r(g.mu_f), "mu_b": r(g.mu_b), "mu_t": r(g.mu_t), "placeholder_data": g.placeholder})
+/// A serpentine run's summary, as model.json and `snakec simulate` print it.
+pub fn serpentine(inst: &Instance, sp: &Summary) -> serde_json::Map<String, Value> {
+    let g = &inst.ground;
+    let fields = json!({
+        "periods": sp.periods,
+        "inertia": inst.design.simulation.inertia.as_str(),
+        "froude": r(sp.froude),
+        "speed_m_per_s": r(sp.speed),
+        // Below 1e-9 rad/s a turn is round-off, not physics; keep it out of goldens.
+        "turning_rate_rad_per_s": if sp.turning_rate.abs() < 1e-9 { 0.0 } else { r(sp.turning_rate) },
+        "travel_vs_heading_deg": num::deg(sp.travel_vs_heading),
+        // The ground friction the locomotion models use, and where it comes from.
+        "friction": json!({"source": g.source, "mu_f": r(g.mu_f), "mu_b": r(g.mu_b), "mu_t": r(g.mu_t), "placeholder_data": g.placeholder}),
+    });
+    match fields {
+        Value::Object(m) => m,
+        _ => serde_json::Map::new(),
+    }
 }
 
 fn cables(c: &CableLengths, length: f64) -> Value {

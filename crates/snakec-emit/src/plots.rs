@@ -9,7 +9,7 @@ use super::Artifact;
 use plotters::prelude::*;
 use snakec_core::model::arm::ArmModel;
 use snakec_core::model::friction::SkinModel;
-use snakec_core::model::spiral::{self, SpiralModel};
+use snakec_core::model::spiral::SpiralModel;
 use snakec_core::model::sweep::Plan;
 use snakec_core::model::Instance;
 
@@ -56,21 +56,9 @@ fn square(points: impl Iterator<Item = (f64, f64)>) -> (f64, f64, f64) {
 
 fn spiral_shape(s: &SpiralModel) -> String {
     let mut svg = String::new();
-    let from = &s.shape.frame.from_base;
     let mm = 1e3;
-    let samples = 24;
-    let curves: Vec<Vec<(f64, f64, f64)>> = (1..=s.sections)
-        .map(|i| {
-            (0..=samples)
-                .map(|k| {
-                    let x =
-                        spiral::point(&s.shape.frames, s.shape.kappa, i, s.section_length * k as f64 / samples as f64);
-                    let g = from.transform_point(&x.into());
-                    (g.x * mm, g.y * mm, g.z * mm)
-                })
-                .collect()
-        })
-        .collect();
+    let curves: Vec<Vec<(f64, f64, f64)>> =
+        s.centerline.iter().map(|sec| sec.iter().map(|g| (g.x * mm, g.y * mm, g.z * mm)).collect()).collect();
     let r_enc = s.encapsulation.at_midpoint * mm;
     let r_b = r_enc - s.radius * mm;
     {
@@ -115,7 +103,7 @@ fn spiral_shape(s: &SpiralModel) -> String {
             }
             for c in &curves {
                 let _ = ch.draw_series(LineSeries::new(c.iter().map(|p| (p.1, p.2)), BLUE.stroke_width(2)));
-                let m = c[samples / 2];
+                let m = c[c.len() / 2];
                 let _ = ch.draw_series([Circle::new((m.1, m.2), 4, RED.filled())]);
             }
         }

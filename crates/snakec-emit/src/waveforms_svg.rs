@@ -7,7 +7,7 @@ use super::Artifact;
 use plotters::prelude::*;
 use snakec_core::design::Body;
 use snakec_core::model::cable_steps::CableTimeline;
-use snakec_core::model::waveform::Drive;
+use snakec_core::model::waveform::DriveTables;
 use snakec_core::model::Instance;
 
 /// Okabe-Ito colours, colour-blind safe, in channel order.
@@ -19,9 +19,6 @@ const COLOURS: &[RGBColor] = &[
     RGBColor(0x00, 0x72, 0xB2),
     RGBColor(0xD5, 0x5E, 0x00),
 ];
-
-/// Points per period along each pressure curve.
-const POINTS: usize = 240;
 
 /// What to draw: solid curves, optional dashed ones, per channel.
 struct Plot {
@@ -66,31 +63,27 @@ fn draw<'a>(p: &Plot, svg: &'a mut String) -> Result<(), Box<dyn std::error::Err
     Ok(())
 }
 
-fn pressures(name: &str, drive: &Drive, max: f64) -> Plot {
-    let period = drive.period();
-    let curve = |ch: usize, reverse: bool| -> Vec<(f64, f64)> {
-        (0..=POINTS)
-            .map(|j| {
-                let t = j as f64 * period / POINTS as f64;
-                (t, drive.pressure(ch, t, reverse).clamp(0.0, max) / 1e3)
-            })
-            .collect()
-    };
-    let n = drive.channels();
+/// The table samples joined by straight lines (the firmware interpolates linearly
+/// between them), the cycle closed at t = T.
+fn closed(samples: &[f64], period: f64, scale: f64) -> Vec<(f64, f64)> {
+    let n = samples.len();
+    (0..=n).map(|j| (j as f64 * period / n.max(1) as f64, samples[j % n.max(1)] * scale)).collect()
+}
+
+fn pressures(name: &str, tables: &DriveTables) -> Plot {
+    let n = tables.forward.len();
     Plot {
         title: format!("{name}: channel pressures over one period (dashed: backward)"),
         y_desc: "gauge pressure (kPa)",
-        period,
-        solid: (0..n).map(|ch| curve(ch, false)).collect(),
-        dashed: (0..n).map(|ch| curve(ch, true)).collect(),
+        period: tables.period,
+        solid: tables.forward.iter().map(|s| closed(s, tables.period, 1e-3)).collect(),
+        dashed: tables.backward.iter().map(|s| closed(s, tables.period, 1e-3)).collect(),
         labels: (0..n).map(|ch| format!("channel {ch} (path {})", ch + 1)).collect(),
     }
 }
 
 fn cables(name: &str, tl: &CableTimeline, per_section: usize) -> Plot {
     let n = tl.lengths.len();
-    let samples = tl.lengths.first().map_or(0, |l| l.len());
-    let t = |j: usize| j as f64 * tl.period / samples.max(1) as f64;
     Plot {
         title: match tl.model {
             "statics" => format!("{name}: cable length change along the trajectory (IK, immersed-cable statics)"),
@@ -99,7 +92,7 @@ fn cables(name: &str, tl: &CableTimeline, per_section: usize) -> Plot {
         y_desc: "length change (mm)",
         period: tl.period,
         // Close the cycle: the last point is the first one again at t = T.
-        solid: tl.lengths.iter().map(|l| (0..=samples).map(|j| (t(j), l[j % samples] * 1e3)).collect()).collect(),
+        solid: tl.lengths.iter().map(|l| closed(l, tl.period, 1e3)).collect(),
         dashed: Vec::new(),
         labels: (0..n)
             .map(|c| format!("cable {c} (section {}, cable {})", c / per_section + 1, c % per_section + 1))
@@ -109,16 +102,9 @@ fn cables(name: &str, tl: &CableTimeline, per_section: usize) -> Plot {
 
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let d = &inst.design;
-    let plot = match (&inst.drive, &d.body) {
-        (Some(drive), _) => {
-            let max = d.firmware.as_ref().and_then(|f| f.max_pressure).unwrap_or(f64::INFINITY);
-            pressures(&d.name, drive, max)
-        }
-        (None, Body::Arm(arm)) => {
-            let samples = d.firmware.as_ref().map_or(100, |f| f.samples);
-            let Some(tl) = CableTimeline::of(d, arm, inst.arm.as_ref(), samples) else { return };
-            cables(&d.name, &tl, arm.cables)
-        }
+    let plot = match (&inst.tables, &inst.cables, &d.body) {
+        (Some(tables), _, _) => pressures(&d.name, tables),
+        (None, Some(tl), Body::Arm(arm)) => cables(&d.name, tl, arm.cables),
         _ => return,
     };
     if plot.solid.iter().all(|c| c.is_empty()) {

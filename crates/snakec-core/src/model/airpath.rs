@@ -131,6 +131,20 @@ pub fn compile(d: &Design) -> Option<AirPathMap> {
     }
 }
 
+/// The routing rows per module type of a planar design: the air-path map's, or, for a
+/// design without pressures (a curvature drive), its table or the synthesized one. The
+/// module bodies are printed with these channels.
+pub fn routing(d: &Design, map: Option<&AirPathMap>) -> Option<Vec<Vec<usize>>> {
+    match (map, &d.body) {
+        (Some(AirPathMap::Planar(m)), _) => Some(m.routing.clone()),
+        (_, Body::Planar(p)) => match &p.routing {
+            Routing::Table(rows) => Some(rows.clone()),
+            Routing::Auto => synthesize(p).ok(),
+        },
+        _ => None,
+    }
+}
+
 /// Why a planar design has no traveling wave.
 #[derive(Clone, Debug, PartialEq)]
 pub enum NoWave {

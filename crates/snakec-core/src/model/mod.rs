@@ -11,31 +11,56 @@ pub mod friction;
 pub mod navigation;
 pub mod pcc;
 pub mod serpentine;
+pub mod simulate;
 pub mod spiral;
 pub mod sweep;
 pub mod waveform;
 
 use crate::design::{Body, Design};
 
-/// Every model instance of a design: what the emitters turn into artifacts.
+/// Table samples per period when the design has no `[firmware]` to say (the controls
+/// and the cable timeline of a design without firmware).
+pub const DEFAULT_SAMPLES: usize = 64;
+
+/// Every model of a design, and every number an artifact prints: the complete, checked
+/// result of instantiation. Emitters only format it.
 #[derive(Clone, Debug)]
 pub struct Instance {
     pub design: Design,
     pub airpaths: Option<airpath::AirPathMap>,
+    /// The routing rows per module type (planar), with or without a pressure drive.
+    pub routing: Option<Vec<Vec<usize>>>,
     /// The pressure drive, for pneumatic designs.
     pub drive: Option<waveform::Drive>,
+    /// Table samples per period: `firmware.samples`, else [`DEFAULT_SAMPLES`].
+    pub samples: usize,
+    /// The drive sampled as the firmware tables hold it.
+    pub tables: Option<waveform::DriveTables>,
+    /// The arm's cable lengths over its trajectory (or pose cycle): the stepper tables,
+    /// the waveform plot and the simulator's controls.
+    pub cables: Option<cable_steps::CableTimeline>,
     /// The rigid-link chain of the URDF/MJCF export.
     pub chain: chain::Chain,
     pub spiral: Option<spiral::SpiralModel>,
     pub arm: Option<arm::ArmModel>,
     pub skin: Option<friction::SkinModel>,
+    /// The floor friction every simulator uses (the skin's when there is one).
+    pub ground: friction::GroundFriction,
+    /// The serpentine COM dynamics' prediction over `simulation.periods` (planar).
+    pub serpentine: Option<serpentine::Summary>,
+    /// What keeps parts from being meshed (reported by the printability check).
+    pub printability: Vec<crate::dims::printability::Problem>,
 }
 
 /// Builds the model instances of a design that passed every check
 /// ([`crate::design::checks`]): nothing here can fail or report.
 pub fn instantiate(design: Design) -> Instance {
     let airpaths = airpath::compile(&design);
+    let routing = airpath::routing(&design, airpaths.as_ref());
     let drive = waveform::Drive::of(&design);
+    let samples = design.firmware.as_ref().map_or(DEFAULT_SAMPLES, |f| f.samples).max(2);
+    let max = design.firmware.as_ref().and_then(|f| f.max_pressure).unwrap_or(f64::INFINITY);
+    let tables = drive.as_ref().map(|dr| dr.tables(samples, max));
     let spiral = match &design.body {
         Body::Spiral(s) => Some(spiral::build(&design, s)),
         _ => None,
@@ -45,15 +70,31 @@ pub fn instantiate(design: Design) -> Instance {
         _ => None,
     };
     let skin = design.skin.as_ref().and_then(friction::build);
-    // The arm's simulator plays the IK trajectory the firmware plays, one pose per
-    // table sample (controls.csv has a row per firmware sample).
-    let arm_path = match (&design.body, &arm) {
-        (Body::Arm(a), Some(m)) => {
-            let samples = design.firmware.as_ref().map(|f| f.samples).unwrap_or(64).max(2);
-            cable_steps::CableTimeline::trajectory(a, m, samples).map(|t| (t.bends, t.period))
-        }
+    let cables = match &design.body {
+        Body::Arm(a) => cable_steps::CableTimeline::of(&design, a, arm.as_ref(), samples),
         _ => None,
     };
+    // The arm's simulator plays the IK trajectory the firmware plays, one pose per
+    // table sample (controls.csv has a row per firmware sample).
+    let arm_path = cables.as_ref().filter(|c| c.model == "statics").map(|c| (c.bends.clone(), c.period));
     let chain = chain::build_driven(&design, airpaths.as_ref(), drive.as_ref(), arm_path);
-    Instance { design, airpaths, drive, chain, spiral, arm, skin }
+    let ground = friction::ground(&design);
+    let serpentine = serpentine::predict(&design, airpaths.as_ref());
+    let printability = crate::dims::printability::problems(&design);
+    Instance {
+        design,
+        airpaths,
+        routing,
+        drive,
+        samples,
+        tables,
+        cables,
+        chain,
+        spiral,
+        arm,
+        skin,
+        ground,
+        serpentine,
+        printability,
+    }
 }

@@ -430,8 +430,70 @@ pub struct SpiralModel {
     pub travel_angle: f64,
     pub pipe_speed: f64,
     pub pipe: Option<PipeFit>,
+    /// How the robot moves in its pipe (eq 5.26-5.27).
+    pub in_pipe: InPipe,
+    /// Axial length of one turn of the spiral, m (infinite when it does not turn).
+    pub pitch: f64,
+    /// The section midpoints (where the encapsulating radius peaks, eq 5.25) in the
+    /// global frame of eq 5.19-5.22, m.
+    pub contact_points: Vec<Vector3<f64>>,
+    /// The centre line of every section at [`CENTERLINE_SAMPLES`] + 1 points, in the
+    /// global frame, m.
+    pub centerline: Vec<Vec<Vector3<f64>>>,
     /// R against bend angle at the design's twist, for the plot (bend, R).
     pub r_vs_bend: Vec<(f64, f64)>,
+}
+
+/// In-pipe kinematics (eq 5.26-5.27): the contact points move at 2πr/T along the tail
+/// tangent Σ_{0,s,x}; the component along the axis g_x is the pipe speed
+/// v = 2πr/T·cos θ, and the component across it turns the robot about the axis (the
+/// text under eq 5.26). We take that turn as a rigid rotation at the contact radius R
+/// (eq 5.25's encapsulating radius, or D/2 in a pipe it is pressed into), so
+/// Ω = 2πr/T·sin θ / R, with the sense of the tail's motion about the axis. Both
+/// reverse with the phase (Fig 5.19-5.20).
+#[derive(Clone, Copy, Debug)]
+pub struct InPipe {
+    /// Along the pipe axis, m/s (the pipe speed of eq 5.27).
+    pub speed: f64,
+    /// About the axis, rad/s.
+    pub roll_rate: f64,
+    pub contact_radius: f64,
+    /// False when a pipe is given and the spiral does not reach its wall (E0024).
+    pub contact: bool,
+}
+
+fn in_pipe(d: &Design, s: &Spiral, screw: &Screw, enc: &Encapsulation, pipe: Option<&PipeFit>) -> InPipe {
+    let (sign, period) = (d.waveform.phase.sign(), d.waveform.period);
+    let travel = travel_angle(screw);
+    let speed = pipe_speed(screw, s.radius, period, d.waveform.phase);
+    let u = TAU * s.radius / period;
+    let (a, p) = (screw.axis, screw.point);
+    // Tail origin relative to the axis (p is the axis point nearest the tail origin).
+    let rho = [-p[0], -p[1], -p[2]];
+    // Σ_x = e_x; its part across the axis, and that part's sense about the axis.
+    let perp = [1.0 - a[0] * a[0], -a[0] * a[1], -a[0] * a[2]];
+    let cross =
+        [rho[1] * perp[2] - rho[2] * perp[1], rho[2] * perp[0] - rho[0] * perp[2], rho[0] * perp[1] - rho[1] * perp[0]];
+    let sense = (cross[0] * a[0] + cross[1] * a[1] + cross[2] * a[2]).signum();
+    let encl = enc.max_over_arcs;
+    let (contact_radius, contact) = match pipe {
+        Some(pf) => (encl.min(0.5 * pf.diameter), pf.touches),
+        None => (encl, true),
+    };
+    InPipe {
+        speed,
+        roll_rate: sign * sense * u * travel.sin() / contact_radius.max(f64::MIN_POSITIVE),
+        contact_radius,
+        contact,
+    }
+}
+
+/// Intervals per section of [`SpiralModel::centerline`].
+pub const CENTERLINE_SAMPLES: usize = 24;
+
+/// A point at arc length `s` of section `i` (1-based) in the global frame.
+fn global_point(shape: &Shape, i: usize, s: f64) -> Vector3<f64> {
+    shape.frame.from_base.transform_point(&point(&shape.frames, shape.kappa, i, s).into()).coords
 }
 
 /// EI from the design: the calibrated value, or E·πr⁴/4 of the body when only the
@@ -469,6 +531,15 @@ pub fn build(d: &Design, s: &Spiral) -> SpiralModel {
     let encapsulation = encapsulation(&shape, s.sections, l, s.radius);
     let properties = properties(&shape, s.sections);
     let pipe = pipe_fit(d, s);
+    let motion = in_pipe(d, s, &scr, &encapsulation, pipe.as_ref());
+    let contact_points = (1..=s.sections).map(|i| global_point(&shape, i, l / 2.0)).collect();
+    let centerline = (1..=s.sections)
+        .map(|i| {
+            (0..=CENTERLINE_SAMPLES)
+                .map(|k| global_point(&shape, i, l * k as f64 / CENTERLINE_SAMPLES as f64))
+                .collect()
+        })
+        .collect();
     let r_vs_bend = (0..=36)
         .map(|k| {
             let b = (k as f64 * 5.0).to_radians();
@@ -488,8 +559,12 @@ pub fn build(d: &Design, s: &Spiral) -> SpiralModel {
         encapsulation,
         properties,
         travel_angle: travel_angle(&scr),
-        pipe_speed: pipe_speed(&scr, s.radius, d.waveform.period, d.waveform.phase),
+        pipe_speed: motion.speed,
         pipe,
+        in_pipe: motion,
+        pitch: pitch(&scr),
+        contact_points,
+        centerline,
         r_vs_bend,
     }
 }

@@ -161,6 +161,21 @@ impl Drive {
         }
     }
 
+    /// The drive sampled as the firmware's tables sample it (see [`DriveTables`]).
+    pub fn tables(&self, samples: usize, max: f64) -> DriveTables {
+        let period = self.period();
+        let sample = |reverse: bool| -> Vec<Vec<f64>> {
+            (0..self.channels())
+                .map(|ch| {
+                    (0..samples)
+                        .map(|j| self.pressure(ch, j as f64 * period / samples as f64, reverse).clamp(0.0, max))
+                        .collect()
+                })
+                .collect()
+        };
+        DriveTables { period, samples, forward: sample(false), backward: sample(true) }
+    }
+
     /// The 0-based channel that carries the design's steady steering bias, and the bias.
     pub fn steady_bias(&self) -> Option<(usize, f64)> {
         match self {
@@ -176,6 +191,19 @@ impl Drive {
             _ => None,
         }
     }
+}
+
+/// One period of the drive at `samples` points t_j = j·T/samples, each channel's
+/// unbiased pressure clamped to [0, firmware.max_pressure] (Pa), for the wave forward
+/// and backward: what the firmware's tables hold (it interpolates between samples and
+/// adds the steering bias) and what the waveform plot draws.
+#[derive(Clone, Debug)]
+pub struct DriveTables {
+    pub period: f64,
+    pub samples: usize,
+    /// `[channel][sample]`.
+    pub forward: Vec<Vec<f64>>,
+    pub backward: Vec<Vec<f64>>,
 }
 
 #[cfg(test)]
