@@ -2,11 +2,20 @@
 # The full test suite on a fresh machine: installs the validators (scripts/setup.sh),
 # builds snakec, and runs every test, including those that drive the real tools
 # (avr-gcc, simavr, check_urdf, admesh, MuJoCo, PyBullet, trimesh, manifold3d).
-# Under CI=true a missing validator fails the run instead of skipping its tests.
+# It also checks the format (cargo fmt) and lints (clippy, warnings as errors). Under
+# CI=true a missing validator fails the run instead of skipping its tests.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 scripts/setup.sh
 export SNAKEC_VALIDATOR_PYTHON="$PWD/.venv-validators/bin/python"
-cargo build --release --locked
-cargo test --release --locked -- --test-threads 2
+
+# One format and no lint warnings, across the workspace.
+if ! cargo fmt --version >/dev/null 2>&1 || ! cargo clippy --version >/dev/null 2>&1; then
+    rustup component add rustfmt clippy
+fi
+cargo fmt --all --check
+cargo clippy --release --locked --workspace --all-targets -- -D warnings
+
+cargo build --release --locked --workspace
+cargo test --release --locked --workspace -- --test-threads 2
