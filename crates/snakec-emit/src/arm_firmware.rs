@@ -1,7 +1,7 @@
 //! firmware/<name>/ for the cable arm: a stepper sketch, `waveform.h` (PROGMEM step
-//! tables, one per cable, from [`CableTimeline::of`]: the IK trajectory with the
-//! immersed-cable statics when the design has one, else the poses by eq 6.28) and `config.h` (pins, loop rate,
-//! steps per mm), rendered from templates/firmware/arm*.j2.
+//! tables, one per cable, from the instance's cable timeline: the IK trajectory with the
+//! immersed-cable statics when the design has one, else the poses by eq 6.28) and
+//! `config.h` (pins, loop rate, steps per mm), rendered from templates/firmware/arm*.j2.
 
 use super::firmware::{c_float, pin_list, render, ticks_per_line};
 use super::Artifact;
