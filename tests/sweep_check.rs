@@ -127,3 +127,31 @@ fn every_example_design_sweeps_where_check_accepts() {
         agree(name);
     }
 }
+
+/// Sweep points skip the checks that only warn; none of them may refuse a design, on
+/// the example designs or on the warning cases (which trigger every warning).
+#[test]
+fn checks_marked_as_warning_only_never_refuse() {
+    use snakec_core::design::checks::CHECKS;
+    let mut files: Vec<std::path::PathBuf> = ["designs", "tests/designs/warn"]
+        .iter()
+        .flat_map(|d| std::fs::read_dir(common::root().join(d)).unwrap().map(|e| e.unwrap().path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() > 10);
+    let mut warned = 0;
+    for path in &files {
+        let mut sources = Sources::default();
+        let file = sources.add(path.display().to_string(), std::fs::read_to_string(path).unwrap());
+        let (design, diags) = snakec_core::design::load(&sources, file, &[]);
+        let design = design.unwrap_or_else(|| panic!("{} is invalid: {diags:?}", path.display()));
+        for c in CHECKS.iter().filter(|c| !c.refuses) {
+            let mut out = Vec::new();
+            (c.run)(&design, &mut out);
+            assert!(out.iter().all(|d| !d.is_error()), "{} refuses {}", c.name, path.display());
+            warned += out.len();
+        }
+    }
+    assert!(warned > 0, "the warning cases must trigger the warning-only checks");
+}

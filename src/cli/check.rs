@@ -30,7 +30,9 @@ pub fn run(a: CheckArgs) -> Exit {
             Ok(x) => x,
             Err(e) => return usage_error(e),
         };
-        let (_, diags) = snakec_core::check(&sources, file, &overrides);
+        // Every check runs in `load`; instantiating cannot add a diagnostic, so `check`
+        // stops there and skips the models' predictions (the serpentine run).
+        let (_, diags) = snakec_core::design::load(&sources, file, &overrides);
         if has_errors(&diags) {
             exit = Exit::DesignErrors;
         }

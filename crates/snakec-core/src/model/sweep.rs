@@ -640,7 +640,7 @@ impl Plan {
             }
             return false;
         }
-        design::checks::run(d, diags);
+        design::checks::run_refusing(d, diags);
         !crate::diag::has_errors(diags)
     }
 

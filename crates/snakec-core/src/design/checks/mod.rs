@@ -17,6 +17,7 @@ mod layout;
 pub mod loop_rate;
 mod name;
 mod pins;
+mod pipe_contact;
 mod pipe_fit;
 mod poses;
 mod printable;
@@ -37,15 +38,22 @@ pub enum Stage {
     Model,
 }
 
-/// A check: its name, its stage, and a function that appends what is wrong.
+/// A check: its name, its stage, whether it can refuse a design (report an error, not
+/// only warnings), and a function that appends what is wrong.
 pub struct Check {
     pub name: &'static str,
     pub stage: Stage,
+    pub refuses: bool,
     pub run: fn(&Design, &mut Vec<Diagnostic>),
 }
 
 const fn check(name: &'static str, stage: Stage, run: fn(&Design, &mut Vec<Diagnostic>)) -> Check {
-    Check { name, stage, run }
+    Check { name, stage, refuses: true, run }
+}
+
+/// A check that only warns.
+const fn warns(name: &'static str, stage: Stage, run: fn(&Design, &mut Vec<Diagnostic>)) -> Check {
+    Check { name, stage, refuses: false, run }
 }
 
 /// Every check, in the order their diagnostics are reported.
@@ -61,19 +69,30 @@ pub const CHECKS: &[Check] = &[
     check("skin", Stage::Design, skin::check),
     check("poses", Stage::Design, poses::check),
     check("loop_rate", Stage::Design, loop_rate::check),
-    check("printable", Stage::Design, printable::check),
+    warns("printable", Stage::Design, printable::check),
     check("traveling_wave", Stage::Model, traveling_wave::check),
     check("pipe_fit", Stage::Model, pipe_fit::check),
+    warns("pipe_contact", Stage::Model, pipe_contact::check),
     check("arm_solvable", Stage::Model, arm_solvable::check),
 ];
 
 /// Runs every check: the design stage, then (when it found no error) the model stage.
 pub fn run(design: &Design, diags: &mut Vec<Diagnostic>) {
+    run_where(design, diags, |_| true);
+}
+
+/// Runs the checks that can refuse a design, in the same stages: whether `check`
+/// accepts a design, without the work of its warnings. A sweep point runs these.
+pub fn run_refusing(design: &Design, diags: &mut Vec<Diagnostic>) {
+    run_where(design, diags, |c| c.refuses);
+}
+
+fn run_where(design: &Design, diags: &mut Vec<Diagnostic>, keep: impl Fn(&Check) -> bool) {
     for stage in [Stage::Design, Stage::Model] {
         if stage == Stage::Model && has_errors(diags) {
             return;
         }
-        for c in CHECKS.iter().filter(|c| c.stage == stage) {
+        for c in CHECKS.iter().filter(|c| c.stage == stage && keep(c)) {
             (c.run)(design, diags);
         }
     }
