@@ -177,7 +177,7 @@ const TRAJECTORY: &[Field] = &[
 
 const ARM: &[Field] = &[
     f("sections", Ty::Int { min: 1, max: 50 }, Req, "Number of sections."),
-    f("section_length", LEN, Req, "Constant backbone length of one section."),
+    f("section_length", LEN, Req, "Length l of the bending part of one section: the soft body between its two endcaps (eq 6.22 adds the endcaps, h each, as straight parts)."),
     f("radius", SMALL_LEN, Req, "Outer radius of the silicone body."),
     f("cables", Ty::Int { min: 1, max: 12 }, Def("3"), "Cables per section n_c, evenly spaced around the backbone."),
     f("cable_offset", SMALL_LEN, Req, "Distance d from the backbone to each cable guide (eq 6.7)."),

@@ -149,7 +149,9 @@ impl ArmGeometry {
         let mm = 1e3;
         ArmGeometry {
             radius: a.radius * mm,
-            body_length: (a.section_length - 2.0 * a.endcap_thickness) * mm,
+            // §6.2.3: a section is straight (endcap h), bending (the soft body, l =
+            // section_length), straight (endcap h), as the kinematics and the chain have it.
+            body_length: a.section_length * mm,
             endcap: a.endcap_thickness * mm,
             cables: a.cables.max(1),
             offset: a.cable_offset * mm,

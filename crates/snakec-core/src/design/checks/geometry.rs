@@ -95,18 +95,6 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                     "backbone_diameter / 2 < cable_offset".into(),
                 );
             }
-            if a.endcap_thickness * 2.0 >= a.section_length {
-                bad(
-                    "arm.endcap_thickness",
-                    "arm.section_length",
-                    format!(
-                        "two endcaps of {} fill the whole section of {}",
-                        mm(a.endcap_thickness),
-                        mm(a.section_length)
-                    ),
-                    "endcap_thickness < section_length / 2".into(),
-                );
-            }
         }
     }
 }
