@@ -10,7 +10,7 @@
 //! IK trajectory the firmware plays when the design has one, else of its poses, each
 //! held in turn.
 
-use super::mjcf::{actuator_names, n, targets};
+use super::mjcf::{actuator_names, n};
 use super::Artifact;
 use snakec_core::model::Instance;
 use std::fmt::Write;
@@ -24,12 +24,9 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         s.push_str(a);
     }
     s.push('\n');
-    let rows = inst.samples;
-    let period = c.period();
-    for i in 0..rows {
-        let t = i as f64 * period / rows as f64;
-        let _ = write!(s, "{}", n(t));
-        for v in targets(inst, t) {
+    for (t, targets) in &inst.controls {
+        let _ = write!(s, "{}", n(*t));
+        for &v in targets {
             let _ = write!(s, ",{}", n(v));
         }
         s.push('\n');

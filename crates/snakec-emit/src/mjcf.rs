@@ -38,16 +38,6 @@ pub fn actuator_names(c: &Chain) -> Vec<String> {
     }
 }
 
-/// Actuator targets at time t: hinge angles, or cable lengths for the arm.
-pub fn targets(inst: &Instance, t: f64) -> Vec<f64> {
-    let c = &inst.chain;
-    let bends = c.bends_at(t);
-    match &inst.design.body {
-        snakec_core::design::Body::Arm(a) => c.cable_lengths(&bends, a.cable_offset),
-        _ => c.hinge_angles(&bends),
-    }
-}
-
 /// The root's pose in the world: (position, quaternion w x y z).
 pub fn root_pose(c: &Chain, q0: &[f64]) -> ([f64; 3], [f64; 4]) {
     match c.root {
@@ -143,8 +133,8 @@ struct Ctx {
 
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let c = &inst.chain;
-    let q0 = c.hinge_angles(&c.bends_at(0.0));
-    let (root_pos, root_quat) = root_pose(c, &q0);
+    let q0 = &inst.start_angles;
+    let (root_pos, root_quat) = root_pose(c, q0);
     let mut bodies = Vec::new();
     for (i, l) in c.links.iter().enumerate() {
         let indent = "  ".repeat(i + 2);
@@ -229,7 +219,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         key_qpos.extend_from_slice(&root_pos);
         key_qpos.extend_from_slice(&root_quat);
     }
-    key_qpos.extend_from_slice(&q0);
+    key_qpos.extend_from_slice(q0);
     let ctx = Ctx {
         robot: inst.design.name.clone(),
         links: c.links.len(),
@@ -246,7 +236,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         tendons: c.cables.iter().map(|t| TendonCtx { name: t.name.clone(), sites: t.sites.clone() }).collect(),
         actuators,
         key_qpos: ns(&key_qpos),
-        key_ctrl: ns(&targets(inst, 0.0)),
+        key_ctrl: ns(inst.controls.first().map_or(&[][..], |(_, v)| &v[..])),
     };
     let mut env = minijinja::Environment::new();
     let text = env

@@ -204,6 +204,16 @@ impl Chain {
         bends_at(&self.motion, t)
     }
 
+    /// The actuator targets at time t: every hinge angle, or for a cable-driven body
+    /// (`cable_offset` d) every cable's length from the base.
+    pub fn targets(&self, t: f64, cable_offset: Option<f64>) -> Vec<f64> {
+        let bends = self.bends_at(t);
+        match cable_offset {
+            Some(d) => self.cable_lengths(&bends, d),
+            None => self.hinge_angles(&bends),
+        }
+    }
+
     /// Hinge angles of every joint, in joint then hinge order, for the given bends.
     pub fn hinge_angles(&self, bends: &[Bend]) -> Vec<f64> {
         joint_angles(&self.joints, &self.pieces, bends)

@@ -41,6 +41,11 @@ pub struct Instance {
     pub cables: Option<cable_steps::CableTimeline>,
     /// The rigid-link chain of the URDF/MJCF export.
     pub chain: chain::Chain,
+    /// The chain's hinge angles at t = 0 (the simulators' start pose).
+    pub start_angles: Vec<f64>,
+    /// One period of actuator targets for the simulators, a row per table sample:
+    /// (t, every actuator's target), from the same drive as the firmware.
+    pub controls: Vec<(f64, Vec<f64>)>,
     pub spiral: Option<spiral::SpiralModel>,
     pub arm: Option<arm::ArmModel>,
     pub skin: Option<friction::SkinModel>,
@@ -78,6 +83,17 @@ pub fn instantiate(design: Design) -> Instance {
     // table sample (controls.csv has a row per firmware sample).
     let arm_path = cables.as_ref().filter(|c| c.model == "statics").map(|c| (c.bends.clone(), c.period));
     let chain = chain::build_driven(&design, airpaths.as_ref(), drive.as_ref(), arm_path);
+    let cable_offset = match &design.body {
+        Body::Arm(a) => Some(a.cable_offset),
+        _ => None,
+    };
+    let start_angles = chain.hinge_angles(&chain.bends_at(0.0));
+    let controls = (0..samples)
+        .map(|i| {
+            let t = i as f64 * chain.period() / samples as f64;
+            (t, chain.targets(t, cable_offset))
+        })
+        .collect();
     let ground = friction::ground(&design);
     let serpentine = serpentine::predict(&design, airpaths.as_ref());
     let printability = crate::dims::printability::problems(&design);
@@ -90,6 +106,8 @@ pub fn instantiate(design: Design) -> Instance {
         tables,
         cables,
         chain,
+        start_angles,
+        controls,
         spiral,
         arm,
         skin,
