@@ -12,7 +12,7 @@
 
 use super::num::r;
 use super::Artifact;
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 use serde::Serialize;
 use snakec_core::model::chain::{Chain, Root};
 use snakec_core::model::Instance;
@@ -35,31 +35,6 @@ pub fn actuator_names(c: &Chain) -> Vec<String> {
         c.joints.iter().flat_map(|j| j.hinges.iter().map(|h| format!("act_{}", h.name))).collect()
     } else {
         c.cables.iter().map(|t| format!("act_{}", t.name)).collect()
-    }
-}
-
-/// The root's pose in the world: (position, quaternion w x y z).
-pub fn root_pose(c: &Chain, q0: &[f64]) -> ([f64; 3], [f64; 4]) {
-    match c.root {
-        Root::Free => {
-            // Lift the start pose so that its lowest link axis touches the floor at the
-            // capsule radius.
-            let frames = c.forward(q0);
-            let min_z = frames.iter().map(|f| f.translation.vector.z).fold(0.0, f64::min);
-            let r = c.links.first().map(|l| l.radius).unwrap_or(0.0);
-            ([0.0, 0.0, r - min_z], [1.0, 0.0, 0.0, 0.0])
-        }
-        Root::Fixed => {
-            // The arm hangs from its base: the backbone (local x) points down, local y
-            // along world x, local z along world −y.
-            let m = Matrix3::from_columns(&[
-                Vector3::new(0.0, 0.0, -1.0),
-                Vector3::new(1.0, 0.0, 0.0),
-                Vector3::new(0.0, -1.0, 0.0),
-            ]);
-            let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
-            ([0.0, 0.0, c.length + 0.1], [q.w, q.i, q.j, q.k])
-        }
     }
 }
 
@@ -134,7 +109,7 @@ struct Ctx {
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let c = &inst.chain;
     let q0 = &inst.start_angles;
-    let (root_pos, root_quat) = root_pose(c, q0);
+    let (root_pos, root_quat) = inst.root_pose;
     let mut bodies = Vec::new();
     for (i, l) in c.links.iter().enumerate() {
         let indent = "  ".repeat(i + 2);

@@ -24,7 +24,7 @@ use super::airpath::AirPathMap;
 use super::allocation::SpiralAllocation;
 use super::waveform::{Drive, PressureDrive};
 use crate::design::{Body, Design, Handedness, Planar, WaveKind};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
 /// Largest K tried when K is chosen automatically.
@@ -202,6 +202,32 @@ impl Chain {
     /// The bends of every arc at time t (one period of the drive).
     pub fn bends_at(&self, t: f64) -> Vec<Bend> {
         bends_at(&self.motion, t)
+    }
+
+    /// The root's pose in the simulators' world for the start angles `q0`: (position,
+    /// quaternion w x y z).
+    pub fn root_pose(&self, q0: &[f64]) -> ([f64; 3], [f64; 4]) {
+        match self.root {
+            Root::Free => {
+                // Lift the start pose so that its lowest link axis touches the floor at the
+                // capsule radius.
+                let frames = self.forward(q0);
+                let min_z = frames.iter().map(|f| f.translation.vector.z).fold(0.0, f64::min);
+                let r = self.links.first().map(|l| l.radius).unwrap_or(0.0);
+                ([0.0, 0.0, r - min_z], [1.0, 0.0, 0.0, 0.0])
+            }
+            Root::Fixed => {
+                // The arm hangs from its base: the backbone (local x) points down, local y
+                // along world x, local z along world −y.
+                let m = Matrix3::from_columns(&[
+                    Vector3::new(0.0, 0.0, -1.0),
+                    Vector3::new(1.0, 0.0, 0.0),
+                    Vector3::new(0.0, -1.0, 0.0),
+                ]);
+                let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
+                ([0.0, 0.0, self.length + 0.1], [q.w, q.i, q.j, q.k])
+            }
+        }
     }
 
     /// The actuator targets at time t: every hinge angle, or for a cable-driven body

@@ -43,6 +43,8 @@ pub struct Instance {
     pub chain: chain::Chain,
     /// The chain's hinge angles at t = 0 (the simulators' start pose).
     pub start_angles: Vec<f64>,
+    /// Where the simulators place the chain's root: (position, quaternion w x y z).
+    pub root_pose: ([f64; 3], [f64; 4]),
     /// One period of actuator targets for the simulators, a row per table sample:
     /// (t, every actuator's target), from the same drive as the firmware.
     pub controls: Vec<(f64, Vec<f64>)>,
@@ -88,6 +90,7 @@ pub fn instantiate(design: Design) -> Instance {
         _ => None,
     };
     let start_angles = chain.hinge_angles(&chain.bends_at(0.0));
+    let root_pose = chain.root_pose(&start_angles);
     let controls = (0..samples)
         .map(|i| {
             let t = i as f64 * chain.period() / samples as f64;
@@ -107,6 +110,7 @@ pub fn instantiate(design: Design) -> Instance {
         cables,
         chain,
         start_angles,
+        root_pose,
         controls,
         spiral,
         arm,
