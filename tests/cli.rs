@@ -94,6 +94,25 @@ fn refuses_to_replace_a_folder_it_did_not_write() {
 }
 
 #[test]
+fn a_rebuild_refuses_to_delete_files_snakec_did_not_write() {
+    let out = scratch("rebuild-foreign").join("o");
+    assert!(snakec().args(["build", "designs/snake6.toml", "-o"]).arg(&out).status().unwrap().success());
+    // A rebuild over snakec's own files replaces them.
+    assert!(snakec().args(["build", "designs/snake6.toml", "-o"]).arg(&out).status().unwrap().success());
+    fs::write(out.join("notes.txt"), "mine").unwrap();
+    fs::write(out.join("meshes/tweaked.stl"), "mine too").unwrap();
+    let o = snakec().args(["build", "designs/snake6.toml", "-o"]).arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("notes.txt") && err.contains("meshes/tweaked.stl") && err.contains("--force"), "{err}");
+    assert_eq!(fs::read_to_string(out.join("notes.txt")).unwrap(), "mine");
+    // --force replaces the folder: only snakec's files remain.
+    let o = snakec().args(["build", "designs/snake6.toml", "--force", "-o"]).arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.join("notes.txt").exists() && out.join("manifest.json").is_file());
+}
+
+#[test]
 fn manifest_hashes_every_artifact() {
     let out = common::build(&root().join("designs/snake6.toml"), "manifest");
     let m: serde_json::Value = serde_json::from_slice(&fs::read(out.join("manifest.json")).unwrap()).unwrap();

@@ -93,6 +93,24 @@ fn invalid_points_have_no_row() {
 }
 
 #[test]
+fn a_huge_sweep_is_refused_before_it_starts() {
+    let d = scratch("sweep-huge");
+    let out = d.join("big.csv");
+    // 149 000 × 17 500 bends and twists: 2.6 × 10⁹ points.
+    let args = ["designs/spiral6.toml", "--vary", "bend=1deg..150deg:0.001deg", "--vary", "twist=5deg..180deg:0.01deg"];
+    let o = snakec().arg("sweep").args(args).arg("-o").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("2607666501 points") && err.contains("GB of CSV") && err.contains("--max-points"), "{err}");
+    assert!(!out.exists(), "nothing is written");
+    // A small limit refuses a small sweep too; the count is stated either way.
+    let small = ["designs/spiral6.toml", "--vary", "bend=10deg..20deg:1deg", "--max-points", "5"];
+    let o = snakec().arg("sweep").args(small).arg("-o").arg(&out).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("sweep: 11 points"));
+}
+
+#[test]
 fn slow_path_covers_structural_fields() {
     let d = scratch("sweep-slow");
     let csv = sweep(&d, "a.csv", &["designs/spiral6.toml", "--vary", "spiral.sections=2..4:1"]);

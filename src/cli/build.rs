@@ -2,7 +2,10 @@
 //!
 //! Everything is computed in memory first. The files are then written to a temporary
 //! sibling folder, which replaces the output folder in one rename, so a failed build
-//! leaves the previous output untouched.
+//! leaves the previous output untouched. The folder is replaced only when everything in
+//! it is snakec's: the files its manifest.json lists. Anything else (a user's notes, a
+//! folder that is not a snakec output) makes the build refuse, naming the files, unless
+//! `--force` is given.
 
 use super::{default_out, load_sources, print_diagnostics, usage_error, DesignOpts, Exit};
 use snakec_emit::Artifact;
@@ -16,6 +19,9 @@ pub struct BuildArgs {
     /// Output folder (default: generated/<design file stem>)
     #[arg(short = 'o', long = "out")]
     pub out: Option<PathBuf>,
+    /// Replace the output folder even when it holds files snakec did not write
+    #[arg(long)]
+    pub force: bool,
     #[command(flatten)]
     pub design: DesignOpts,
 }
@@ -32,6 +38,20 @@ pub fn run(a: BuildArgs) -> Exit {
         return Exit::DesignErrors;
     };
     let out = a.out.unwrap_or_else(|| default_out(&a.file));
+    if !a.force {
+        let foreign = foreign_files(&out);
+        if !foreign.is_empty() {
+            let shown: Vec<String> = foreign.iter().take(10).map(|p| format!("  {}", p.display())).collect();
+            let more =
+                if foreign.len() > 10 { format!("\n  … and {} more", foreign.len() - 10) } else { String::new() };
+            return usage_error(format!(
+                "{} holds {} file(s) that its manifest.json does not list, which a rebuild would delete:\n{}{more}\nhelp: move them out, build into another folder with -o, or pass --force to replace the folder anyway",
+                out.display(),
+                foreign.len(),
+                shown.join("\n")
+            ));
+        }
+    }
     match write_atomically(&out, &artifacts) {
         Ok(()) => {
             eprintln!("wrote {} artifacts to {}", artifacts.len(), out.display());
@@ -43,11 +63,8 @@ pub fn run(a: BuildArgs) -> Exit {
 
 /// Replaces `out` with exactly `artifacts`.
 pub fn write_atomically(out: &Path, artifacts: &[Artifact]) -> Result<(), String> {
-    if out.exists() && !is_replaceable(out) {
-        return Err(format!(
-            "{} exists and is not a snakec output folder (no manifest.json); refusing to replace it",
-            out.display()
-        ));
+    if out.exists() && !out.is_dir() {
+        return Err(format!("{} exists and is not a folder; refusing to replace it", out.display()));
     }
     let parent = out.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
     fs::create_dir_all(parent).map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
@@ -85,6 +102,38 @@ pub fn write_atomically(out: &Path, artifacts: &[Artifact]) -> Result<(), String
     result
 }
 
-fn is_replaceable(out: &Path) -> bool {
-    out.join("manifest.json").is_file() || fs::read_dir(out).map(|mut d| d.next().is_none()).unwrap_or(false)
+/// Files under `out` (relative paths) that its manifest.json does not list: what a
+/// rebuild would delete that snakec did not write. Every file, when there is no
+/// readable manifest.
+fn foreign_files(out: &Path) -> Vec<PathBuf> {
+    let listed: std::collections::BTreeSet<String> = fs::read(out.join("manifest.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+        .and_then(|m| {
+            m["artifacts"].as_array().map(|a| a.iter().filter_map(|x| x["path"].as_str().map(str::to_string)).collect())
+        })
+        .map(|mut l: std::collections::BTreeSet<String>| {
+            l.insert("manifest.json".into());
+            l
+        })
+        .unwrap_or_default();
+    let mut found = Vec::new();
+    let mut stack = vec![out.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let Ok(entries) = fs::read_dir(&dir) else { continue };
+        for e in entries.flatten() {
+            let path = e.path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if let Ok(rel) = path.strip_prefix(out) {
+                // Manifest paths use `/` on every platform.
+                let key = rel.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/");
+                if !listed.contains(&key) {
+                    found.push(rel.to_path_buf());
+                }
+            }
+        }
+    }
+    found.sort();
+    found
 }

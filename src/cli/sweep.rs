@@ -36,8 +36,24 @@ pub struct SweepArgs {
     /// fast typed path (slower; gives the same rows)
     #[arg(long = "full-validation")]
     pub full_validation: bool,
+    /// Largest number of points this run may compute; a larger grid is refused
+    #[arg(long = "max-points", value_name = "N", default_value_t = DEFAULT_MAX_POINTS)]
+    pub max_points: u64,
     #[command(flatten)]
     pub design: DesignOpts,
+}
+
+/// Points a sweep computes without `--max-points`: 10⁸, a few GB of CSV.
+pub const DEFAULT_MAX_POINTS: u64 = 100_000_000;
+
+/// Human-readable bytes.
+fn size(bytes: f64) -> String {
+    match bytes {
+        b if b >= 1e9 => format!("{:.1} GB", b / 1e9),
+        b if b >= 1e6 => format!("{:.1} MB", b / 1e6),
+        b if b >= 1e3 => format!("{:.1} kB", b / 1e3),
+        b => format!("{b:.0} B"),
+    }
 }
 
 fn parse_shard(s: &str) -> Result<(u64, u64), String> {
@@ -105,6 +121,22 @@ pub fn run(a: SweepArgs) -> Exit {
         Err(e) => return usage_error(e),
     };
     let range = sweep::shard_range(total, k, n);
+    // Say how big the run is before starting it, from a sample of its first rows.
+    let points = range.end - range.start;
+    let sample = points.min(256);
+    let mut text = String::new();
+    plan.rows(range.start..range.start + sample, &mut text, None, &mut None);
+    let per_row = text.len() as f64 / sample.max(1) as f64;
+    let estimate = per_row * points as f64 + plan.header().len() as f64;
+    eprintln!("sweep: {points} points, about {} of CSV", size(estimate));
+    if points > a.max_points {
+        return usage_error(format!(
+            "{points} points is more than --max-points {} (about {} of CSV); \
+             help: use coarser steps or fewer --vary fields, split it with --shard K/N, or raise --max-points",
+            a.max_points,
+            size(estimate)
+        ));
+    }
     let pool = match rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build() {
         Ok(p) => p,
         Err(e) => return usage_error(format!("cannot start worker threads: {e}")),
