@@ -56,18 +56,11 @@ pub fn run(a: SimulateArgs) -> Exit {
             p.summary.turning_rate,
             p.summary.travel_vs_heading.to_degrees()
         ),
-        Run::Spiral(s) => {
-            if !s.in_pipe.contact {
-                eprintln!(
-                    "{}: warning: the spiral does not reach the pipe wall, so eq 5.27 assumes a contact it does not have",
-                    d.name
-                );
-            }
-            format!(
-                "{} periods in the pipe, speed {:.4} m/s along the axis, rotation {:+.4} rad/s about it",
-                s.periods, s.in_pipe.speed, s.in_pipe.roll_rate
-            )
-        }
+        // A spiral that misses the pipe wall has had warning E0024 printed above.
+        Run::Spiral(s) => format!(
+            "{} periods in the pipe, speed {:.4} m/s along the axis, rotation {:+.4} rad/s about it",
+            s.periods, s.in_pipe.speed, s.in_pipe.roll_rate
+        ),
         Run::Arm(r) => {
             let missing = r.samples_without_statics();
             if missing > 0 {

@@ -413,16 +413,12 @@ fn shape_error(links: &[Link], joints: &[Joint], pieces: &[Piece], poses: &[Vec<
     worst
 }
 
-/// Builds the chain of a design (families that bend along arcs).
-pub fn build(d: &Design, airpaths: Option<&AirPathMap>, drive: Option<&Drive>) -> Chain {
-    build_driven(d, airpaths, drive, None)
-}
-
 /// An arm's path: (bend, direction) of every section per sample, and the period.
 pub type ArmPath = (Vec<Vec<(f64, f64)>>, f64);
 
-/// As [`build`]; an arm with `arm_path` = (bends per sample, period) plays those bends
-/// in turn instead of its poses: the IK trajectory the firmware plays
+/// Builds the chain of a design (families that bend along arcs), moved by the design's
+/// drive. An arm with `arm_path` = (bends per sample, period) plays those bends in turn
+/// instead of its poses: the IK trajectory the firmware plays
 /// ([`crate::model::cable_steps::CableTimeline::trajectory`]), so the simulator and
 /// the hardware run the same motion.
 pub fn build_driven(
