@@ -32,7 +32,7 @@ pub fn run(a: SimulateArgs) -> Exit {
         return Exit::DesignErrors;
     };
     let d = &inst.design;
-    let bar = progress_bar(a.periods.unwrap_or(d.simulation.periods) as u64, "periods");
+    let bar = progress_bar(simulate::periods(d, a.periods) as u64, "periods");
     let run = simulate::run(&inst, a.periods, &|n| bar.inc(n));
     bar.finish_and_clear();
     let run = match run {

@@ -91,6 +91,11 @@ pub fn rows_per_period(d: &Design) -> usize {
     }
 }
 
+/// The periods a run lasts: those asked for, else the design's `simulation.periods`.
+pub fn periods(d: &Design, requested: Option<usize>) -> usize {
+    requested.unwrap_or(d.simulation.periods)
+}
+
 /// Runs the design's model for `periods` periods (the design's `simulation.periods`
 /// when `None`), calling `progress` with the periods done. Refuses, with the reason, a
 /// run of no periods, one over [`MAX_ROWS`] rows, and designs that have nothing to run.
@@ -99,7 +104,7 @@ pub fn run(inst: &Instance, periods: Option<usize>, progress: &dyn Fn(u64)) -> R
     if periods == Some(0) {
         return Err("--periods must be at least 1".into());
     }
-    let periods = periods.unwrap_or(d.simulation.periods);
+    let periods = self::periods(d, periods);
     let steps = rows_per_period(d);
     let rows = periods.saturating_mul(steps);
     if rows > MAX_ROWS {

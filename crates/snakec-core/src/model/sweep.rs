@@ -12,8 +12,9 @@
 //!
 //! A point that is not a valid design (what `check --set` would refuse) has no row; the
 //! plot data keeps it, as NaN metrics. Rows are in row-major order of the grid, the
-//! first `--vary` outermost, whatever the thread count: chunks are computed in parallel and joined in order. A shard K/N is
-//! the K-th of N contiguous row ranges, so shards concatenate to the whole CSV.
+//! first `--vary` outermost, whatever the thread count: chunks are computed in parallel
+//! and joined in order. A shard K/N is the K-th of N contiguous row ranges, so shards
+//! concatenate to the whole CSV.
 
 use crate::design::spec::{self, Ty};
 use crate::design::units::{self, Dim};
@@ -179,10 +180,7 @@ pub fn compute(m: Metric, d: &Design) -> Option<f64> {
                     d.waveform.phase,
                 )),
                 Metric::TravelAngle => Some(spiral::travel_angle(&spiral::screw(theta, gamma, s.section_length))),
-                Metric::PipeInterference => d
-                    .environment
-                    .pipe_diameter
-                    .map(|p| spiral::encapsulating_radius(theta, gamma, s.section_length, s.radius) - p / 2.0),
+                Metric::PipeInterference => spiral::pipe_fit(d, s).map(|p| p.interference),
                 _ => skin_metric(m, d),
             }
         }
@@ -219,19 +217,10 @@ pub fn compute(m: Metric, d: &Design) -> Option<f64> {
     }
 }
 
+/// The bends of the first `[[poses]]` entry, as the arm model reads them (straight
+/// when the design has no pose).
 fn first_pose(d: &Design, sections: usize) -> Vec<(f64, f64)> {
-    (0..sections)
-        .map(|s| {
-            let p = d.poses.first();
-            let b = p.and_then(|p| p.bend.get(s)).copied().unwrap_or(0.0);
-            let g = p.and_then(|p| p.direction.get(s)).copied().unwrap_or(0.0);
-            if b < 0.0 {
-                (-b, g + std::f64::consts::PI)
-            } else {
-                (b, g)
-            }
-        })
-        .collect()
+    d.poses.first().map_or_else(|| vec![(0.0, 0.0); sections], |p| arm::pose_bends(p, sections))
 }
 
 fn skin_metric(m: Metric, d: &Design) -> Option<f64> {
