@@ -98,17 +98,15 @@ struct Period {
 }
 
 impl Period {
-    /// Path pressures and their rates at time t. The wave is the design's own; its rate
-    /// is a central difference as in [`serpentine::for_design`], while the ramp's rate is
-    /// its slope, so that the rate stays whole at the period's ends.
+    /// Path pressures and their rates at time t. The wave is the design's own, with its
+    /// rate as [`serpentine::for_design`] takes it; the ramp's rate is its slope, so that
+    /// the rate stays whole at the period's ends.
     fn fill(&self, t: f64, p: &mut [f64], pd: &mut [f64]) {
         let period = self.wave.period;
-        let h = 1e-6 * period;
         let tr = (t - self.t0).clamp(0.0, period);
         for k in 0..4 {
             p[k] = self.wave.base(k + 1, t) + bias_ramp(self.b_pre[k], self.b[k], tr, period);
-            pd[k] = (self.wave.base(k + 1, t + h) - self.wave.base(k + 1, t - h)) / (2.0 * h)
-                + (self.b[k] - self.b_pre[k]) / period;
+            pd[k] = self.wave.base_rate(k + 1, t) + (self.b[k] - self.b_pre[k]) / period;
         }
     }
 }

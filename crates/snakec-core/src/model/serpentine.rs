@@ -1002,13 +1002,10 @@ pub fn for_design(d: &Design, map: Option<&super::airpath::AirPathMap>) -> Optio
             let drive = super::waveform::PressureDrive::planar(&d.waveform, p.paths)?;
             let rows: Vec<Vec<usize>> = map.modules.iter().map(|m| m.chamber_paths.clone()).collect();
             let coupling = PressureCoupling::new(&map.layout, &rows, p.paths, p.module_length, p.link_length, p.k_b, n);
-            let h = 1e-6 * drive.period;
             let f: PressureLaw = Box::new(move |t, pr, pd| {
                 for k in 0..pr.len() {
                     pr[k] = drive.pressure(k + 1, t);
-                    // The piecewise-linear drive has kinks; a central difference gives
-                    // the mean slope across them.
-                    pd[k] = (drive.pressure(k + 1, t + h) - drive.pressure(k + 1, t - h)) / (2.0 * h);
+                    pd[k] = drive.rate(k + 1, t);
                 }
             });
             DesignCurvature::Pressure(Pneumatic { coupling, drive: f })

@@ -100,6 +100,19 @@ impl PressureDrive {
         }
     }
 
+    /// d/dt of [`pressure`](Self::pressure), by a central difference over ±10⁻⁶·T: the
+    /// piecewise-linear drive has kinks, and this gives the mean slope across them.
+    pub fn rate(&self, k: usize, t: f64) -> f64 {
+        let h = 1e-6 * self.period;
+        (self.pressure(k, t + h) - self.pressure(k, t - h)) / (2.0 * h)
+    }
+
+    /// d/dt of [`base`](Self::base), as [`rate`](Self::rate).
+    pub fn base_rate(&self, k: usize, t: f64) -> f64 {
+        let h = 1e-6 * self.period;
+        (self.base(k, t + h) - self.base(k, t - h)) / (2.0 * h)
+    }
+
     /// Highest pressure the drive commands, Pa.
     pub fn peak(&self) -> f64 {
         self.amplitude + if self.bias_path().is_some() { self.bias } else { 0.0 }
