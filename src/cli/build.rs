@@ -106,17 +106,16 @@ pub fn write_atomically(out: &Path, artifacts: &[Artifact]) -> Result<(), String
 /// rebuild would delete that snakec did not write. Every file, when there is no
 /// readable manifest.
 fn foreign_files(out: &Path) -> Vec<PathBuf> {
-    let listed: std::collections::BTreeSet<String> = fs::read(out.join("manifest.json"))
-        .ok()
-        .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
-        .and_then(|m| {
-            m["artifacts"].as_array().map(|a| a.iter().filter_map(|x| x["path"].as_str().map(str::to_string)).collect())
-        })
-        .map(|mut l: std::collections::BTreeSet<String>| {
-            l.insert("manifest.json".into());
-            l
-        })
+    let manifest: Option<serde_json::Value> =
+        fs::read(out.join("manifest.json")).ok().and_then(|b| serde_json::from_slice(&b).ok());
+    let mut listed: std::collections::BTreeSet<String> = manifest
+        .as_ref()
+        .and_then(|m| m["artifacts"].as_array())
+        .map(|a| a.iter().filter_map(|x| x["path"].as_str().map(str::to_string)).collect())
         .unwrap_or_default();
+    if manifest.is_some() {
+        listed.insert("manifest.json".into());
+    }
     let mut found = Vec::new();
     let mut stack = vec![out.to_path_buf()];
     while let Some(dir) = stack.pop() {
