@@ -33,7 +33,10 @@ pub fn run(a: SimulateArgs) -> Exit {
     };
     let d = &inst.design;
     let bar = progress_bar(simulate::periods(d, a.periods) as u64, "periods");
-    let run = simulate::run(&inst, a.periods, &|n| bar.inc(n));
+    let run = simulate::run(&inst, a.periods, &|n| {
+        bar.inc(n);
+        true
+    });
     bar.finish_and_clear();
     let run = match run {
         Ok(r) => r,

@@ -1,6 +1,7 @@
 //! snakec-emit, the emit stage: each file here turns a model instance into one kind of
-//! artifact, as named bytes. Nothing here touches the file system; the `snakec` binary
-//! writes the bytes. [`compile`] is the whole pipeline, source in, artifacts out.
+//! artifact, as named bytes. Nothing here touches the file system but [`output`], which
+//! writes a compiled folder atomically for the binary and the Python package.
+//! [`compile`] is the whole pipeline, source in, artifacts out.
 //!
 //! Output is deterministic: fields in fixed order, floats rounded to fixed
 //! significant digits, no timestamps.
@@ -16,6 +17,7 @@ pub mod meshes;
 pub mod mjcf;
 pub mod model_json;
 pub mod num;
+pub mod output;
 pub mod plots;
 pub mod simulation;
 pub mod urdf;

@@ -31,12 +31,21 @@ pub struct Files {
 
 /// Formats a run of `inst`.
 pub fn files(inst: &Instance, run: &Run) -> Result<Files, String> {
-    let (csv, svg, summary) = match run {
-        Run::Planar(p) => (planar_csv(p), plot_planar(&p.samples, &p.snapshots)?, planar_summary(inst, p)),
-        Run::Spiral(s) => (spiral_csv(s), plot_spiral(&s.rows)?, spiral_summary(inst, s)),
-        Run::Arm(a) => (arm_csv(a), plot_arm(&a.points)?, arm_summary(inst, a)),
+    let (csv, svg) = match run {
+        Run::Planar(p) => (planar_csv(p), plot_planar(&p.samples, &p.snapshots)?),
+        Run::Spiral(s) => (spiral_csv(s), plot_spiral(&s.rows)?),
+        Run::Arm(a) => (arm_csv(a), plot_arm(&a.points)?),
     };
-    Ok(Files { csv, svg, json: num::json(&summary) })
+    Ok(Files { csv, svg, json: summary(inst, run) })
+}
+
+/// The run's JSON summary (the third file), on its own for library users.
+pub fn summary(inst: &Instance, run: &Run) -> String {
+    num::json(&match run {
+        Run::Planar(p) => planar_summary(inst, p),
+        Run::Spiral(s) => spiral_summary(inst, s),
+        Run::Arm(a) => arm_summary(inst, a),
+    })
 }
 
 fn planar_csv(p: &PlanarRun) -> String {

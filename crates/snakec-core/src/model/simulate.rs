@@ -15,6 +15,9 @@ use super::spiral::InPipe;
 use super::Instance;
 use crate::design::{Body, Design, Trajectory};
 
+/// The error of a run that its caller stopped.
+pub const CANCELLED: &str = "cancelled";
+
 /// Most rows a run keeps: every step is stored, so longer runs are refused.
 pub const MAX_ROWS: usize = 5_000_000;
 
@@ -97,9 +100,10 @@ pub fn periods(d: &Design, requested: Option<usize>) -> usize {
 }
 
 /// Runs the design's model for `periods` periods (the design's `simulation.periods`
-/// when `None`), calling `progress` with the periods done. Refuses, with the reason, a
-/// run of no periods, one over [`MAX_ROWS`] rows, and designs that have nothing to run.
-pub fn run(inst: &Instance, periods: Option<usize>, progress: &dyn Fn(u64)) -> Result<Run, String> {
+/// when `None`), calling `progress` with the periods done; a run stops with
+/// [`CANCELLED`] when `progress` returns false. Refuses, with the reason, a run of no
+/// periods, one over [`MAX_ROWS`] rows, and designs that have nothing to run.
+pub fn run(inst: &Instance, periods: Option<usize>, progress: &dyn Fn(u64) -> bool) -> Result<Run, String> {
     let d = &inst.design;
     if periods == Some(0) {
         return Err("--periods must be at least 1".into());
@@ -119,7 +123,7 @@ pub fn run(inst: &Instance, periods: Option<usize>, progress: &dyn Fn(u64)) -> R
     }
 }
 
-fn planar(inst: &Instance, periods: usize, steps: usize, progress: &dyn Fn(u64)) -> Result<PlanarRun, String> {
+fn planar(inst: &Instance, periods: usize, steps: usize, progress: &dyn Fn(u64) -> bool) -> Result<PlanarRun, String> {
     let Some(mut sim) = serpentine::for_design(&inst.design, inst.airpaths.as_ref()) else {
         return Err("this planar design has no curvature drive to simulate".into());
     };
@@ -133,7 +137,9 @@ fn planar(inst: &Instance, periods: usize, steps: usize, progress: &dyn Fn(u64))
             samples.push(sim.state);
         }
         snapshots.push(sim.body_points());
-        progress(1);
+        if !progress(1) {
+            return Err(CANCELLED.into());
+        }
     }
     let starts: Vec<State> = (0..=periods).map(|p| samples[p * steps]).collect();
     let summary = serpentine::summarize(&starts, sim.params);

@@ -460,9 +460,7 @@ impl Plan {
 
     /// The CSV header line.
     pub fn header(&self) -> String {
-        let mut h: Vec<&str> = self.axes.iter().map(|a| a.path.as_str()).collect();
-        h.extend(self.metrics.iter().map(|m| m.name()));
-        h.join(",") + "\n"
+        self.columns().join(",") + "\n"
     }
 
     /// The grid indices of a row: the last axis varies fastest.
@@ -483,23 +481,114 @@ impl Plan {
         mut sink: Option<&mut Vec<f64>>,
         first_error: &mut Option<Vec<Diagnostic>>,
     ) -> Stats {
-        // Rows go in blocks: first every point of the block is validated and evaluated,
-        // then the block is formatted, so that the model's arithmetic of neighbouring
-        // points can overlap in the CPU. A metric without a value is stored as NaN.
-        const BLOCK: usize = 256;
         out.clear();
         out.reserve((range.end - range.start) as usize * (2 + 20 * (self.axes.len() + self.metrics.len())));
+        let (na, nm) = (self.axes.len(), self.metrics.len());
+        let mut buf = zmij::Buffer::new();
+        self.evaluate(range, first_error, |b, n| {
+            // A point that `check` would refuse has no row: a sweep never answers there.
+            for r in (0..n).filter(|&r| b.valid[r]) {
+                for k in 0..na {
+                    if k > 0 {
+                        out.push(',');
+                    }
+                    match &self.labels[k] {
+                        Some(l) => out.push_str(&l[b.idx[r * na + k]]),
+                        None => out.push_str(buf.format(b.vals[r * na + k])),
+                    }
+                }
+                for &x in &b.metrics[r * nm..(r + 1) * nm] {
+                    out.push(',');
+                    if x.is_finite() {
+                        out.push_str(buf.format(x));
+                    }
+                }
+                out.push('\n');
+            }
+            if let Some(s) = sink.as_deref_mut() {
+                for r in 0..n {
+                    s.extend_from_slice(&b.vals[r * na..(r + 1) * na]);
+                    s.extend_from_slice(&b.metrics[r * nm..(r + 1) * nm]);
+                }
+            }
+        })
+    }
+
+    /// Evaluates rows `range` as columns: the varied fields, then the metrics, of the
+    /// valid points only (the rows of the CSV, as numbers; a metric without a value is
+    /// NaN). Chunks run in parallel; `cancel` stops the work between chunks, and the
+    /// result is then `None`.
+    pub fn table(&self, range: std::ops::Range<u64>, cancel: &std::sync::atomic::AtomicBool) -> Option<Table> {
+        const CHUNK: u64 = 1024;
+        let width = self.axes.len() + self.metrics.len();
+        let chunks: Vec<std::ops::Range<u64>> =
+            (range.start..range.end).step_by(CHUNK as usize).map(|s| s..(s + CHUNK).min(range.end)).collect();
+        let parts: Vec<Option<(Vec<Vec<f64>>, Stats, Option<Vec<Diagnostic>>)>> = chunks
+            .into_par_iter()
+            .map(|r| {
+                if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+                    return None;
+                }
+                let mut cols = vec![Vec::with_capacity((r.end - r.start) as usize); width];
+                let mut first_error = None;
+                let (na, nm) = (self.axes.len(), self.metrics.len());
+                let stats = self.evaluate(r, &mut first_error, |b, n| {
+                    for r in (0..n).filter(|&r| b.valid[r]) {
+                        for k in 0..na {
+                            cols[k].push(b.vals[r * na + k]);
+                        }
+                        for k in 0..nm {
+                            cols[na + k].push(b.metrics[r * nm + k]);
+                        }
+                    }
+                });
+                Some((cols, stats, first_error))
+            })
+            .collect();
+        let mut table = Table { columns: vec![Vec::new(); width], stats: Stats::default(), first_error: None };
+        for part in parts {
+            let (cols, stats, err) = part?;
+            for (all, c) in table.columns.iter_mut().zip(cols) {
+                all.extend_from_slice(&c);
+            }
+            table.stats.points += stats.points;
+            table.stats.invalid += stats.invalid;
+            table.stats.no_value += stats.no_value;
+            if table.first_error.is_none() {
+                table.first_error = err;
+            }
+        }
+        Some(table)
+    }
+
+    /// The column names of [`Self::table`] (and the CSV header's fields).
+    pub fn columns(&self) -> Vec<&str> {
+        let mut h: Vec<&str> = self.axes.iter().map(|a| a.path.as_str()).collect();
+        h.extend(self.metrics.iter().map(|m| m.name()));
+        h
+    }
+
+    /// Validates and evaluates rows `range` in blocks, handing each block and its
+    /// length to `each`. Points are validated and evaluated a block at a time, so that
+    /// the model's arithmetic of neighbouring points can overlap in the CPU.
+    fn evaluate(
+        &self,
+        range: std::ops::Range<u64>,
+        first_error: &mut Option<Vec<Diagnostic>>,
+        mut each: impl FnMut(&Block, usize),
+    ) -> Stats {
         let (na, nm) = (self.axes.len(), self.metrics.len());
         let mut stats = Stats::default();
         let mut design = self.base.clone();
         let mut idx = vec![0usize; na];
         let mut vals = vec![0.0f64; na];
-        let mut b_idx = vec![0usize; BLOCK * na];
-        let mut b_vals = vec![0.0f64; BLOCK * na];
-        let mut b_m = vec![0.0f64; BLOCK * nm];
-        let mut b_valid = [false; BLOCK];
+        let mut b = Block {
+            idx: vec![0; BLOCK * na],
+            vals: vec![0.0; BLOCK * na],
+            metrics: vec![0.0; BLOCK * nm],
+            valid: [false; BLOCK],
+        };
         let mut diags = Vec::new();
-        let mut buf = zmij::Buffer::new();
         // An odometer over the grid indices: the last axis turns fastest.
         self.coords(range.start, &mut idx);
         for (k, a) in self.axes.iter().enumerate() {
@@ -520,8 +609,8 @@ impl Plan {
                         vals[k] = self.axes[k].value(0);
                     }
                 }
-                b_idx[r * na..(r + 1) * na].copy_from_slice(&idx);
-                b_vals[r * na..(r + 1) * na].copy_from_slice(&vals);
+                b.idx[r * na..(r + 1) * na].copy_from_slice(&idx);
+                b.vals[r * na..(r + 1) * na].copy_from_slice(&vals);
                 let valid = if self.fast {
                     diags.clear();
                     self.point_fast(&mut design, &vals, &mut diags)
@@ -537,8 +626,8 @@ impl Plan {
                         }
                     }
                 };
-                let ms = &mut b_m[r * nm..(r + 1) * nm];
-                b_valid[r] = valid;
+                let ms = &mut b.metrics[r * nm..(r + 1) * nm];
+                b.valid[r] = valid;
                 if valid {
                     let mut missing = false;
                     for (slot, &m) in ms.iter_mut().zip(&self.metrics) {
@@ -554,31 +643,7 @@ impl Plan {
                     }
                 }
             }
-            // A point that `check` would refuse has no row: a sweep never answers there.
-            for r in (0..n).filter(|&r| b_valid[r]) {
-                for k in 0..na {
-                    if k > 0 {
-                        out.push(',');
-                    }
-                    match &self.labels[k] {
-                        Some(l) => out.push_str(&l[b_idx[r * na + k]]),
-                        None => out.push_str(buf.format(b_vals[r * na + k])),
-                    }
-                }
-                for &x in &b_m[r * nm..(r + 1) * nm] {
-                    out.push(',');
-                    if x.is_finite() {
-                        out.push_str(buf.format(x));
-                    }
-                }
-                out.push('\n');
-            }
-            if let Some(s) = sink.as_deref_mut() {
-                for r in 0..n {
-                    s.extend_from_slice(&b_vals[r * na..(r + 1) * na]);
-                    s.extend_from_slice(&b_m[r * nm..(r + 1) * nm]);
-                }
-            }
+            each(&b, n);
             stats.points += n as u64;
             row += n as u64;
         }
@@ -709,6 +774,27 @@ impl Plan {
         }
         Ok((total, data, first_error))
     }
+}
+
+/// Points evaluated together by [`Plan::evaluate`], row-major.
+const BLOCK: usize = 256;
+
+/// One block of points: grid indices, grid values, metrics and validity.
+struct Block {
+    idx: Vec<usize>,
+    vals: Vec<f64>,
+    metrics: Vec<f64>,
+    valid: [bool; BLOCK],
+}
+
+/// A sweep's valid points as columns ([`Plan::table`]).
+#[derive(Clone, Debug)]
+pub struct Table {
+    /// The varied fields, then the metrics, in [`Plan::columns`] order.
+    pub columns: Vec<Vec<f64>>,
+    pub stats: Stats,
+    /// Why the first invalid point was refused.
+    pub first_error: Option<Vec<Diagnostic>>,
 }
 
 /// One chunk's output.
