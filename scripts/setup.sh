@@ -3,8 +3,12 @@
 # toolchain, Arduino core and simavr (firmware builds and simulation), urdfdom's
 # check_urdf and admesh (URDF/STL checks), cmake and ninja-build (to build the Manifold
 # mesh kernel under manifold-rs), and a pinned Python venv at
-# .venv-validators/ with MuJoCo, PyBullet, trimesh, manifold3d and yourdfpy.
-# It is idempotent: when everything is present it only verifies (well under 2 s).
+# .venv-validators/ with MuJoCo, PyBullet, trimesh, manifold3d and yourdfpy, plus the
+# Python package's build and test dependencies (maturin, Gymnasium, pyarrow, polars,
+# Ray, pytest, hypothesis). It then builds the snakec wheel (crates/snakec-py) with
+# maturin and installs it into the venv, so that pytest tests the current source.
+# It is idempotent: when everything is present it verifies and rebuilds the wheel
+# (incremental: a few seconds when the Rust code is unchanged).
 # Called by the test command and .ci/run. SNAKEC_SKIP_SETUP=1 skips it entirely.
 set -euo pipefail
 
@@ -18,6 +22,7 @@ fi
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 REQ="$ROOT/scripts/requirements-validators.txt"
+REQ_PY="$ROOT/scripts/requirements-python.txt"
 VENV="$ROOT/.venv-validators"
 STAMP="$VENV/.snakec-requirements.stamp"
 
@@ -87,7 +92,7 @@ case "$PY_VERSION" in
     *) warn "Python $PY_VERSION found; the pins in $(basename "$REQ") are chosen for 3.11" ;;
 esac
 
-want_hash="$(sha256sum "$REQ" | cut -d' ' -f1) python-$PY_VERSION"
+want_hash="$(cat "$REQ" "$REQ_PY" | sha256sum | cut -d' ' -f1) python-$PY_VERSION"
 venv_ok=0
 if [ -x "$VENV/bin/python" ] && [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want_hash" ] \
    && "$VENV/bin/python" -c '' >/dev/null 2>&1; then
@@ -128,10 +133,10 @@ else
     log "creating $(basename "$VENV")/ with $PY ($PY_VERSION) …"
     rm -rf "$VENV"
     "$PY" -m venv "$VENV"
-    log "installing pinned validators from $(basename "$REQ") (wheels only) …"
+    log "installing pinned packages from $(basename "$REQ") and $(basename "$REQ_PY") (wheels only) …"
     PIP_LOG="$VENV/.pip-install.log"
     if ! "$VENV/bin/python" -m pip install --disable-pip-version-check --no-input \
-            --only-binary=:all: -r "$REQ" >"$PIP_LOG" 2>&1; then
+            --only-binary=:all: -r "$REQ" -r "$REQ_PY" >"$PIP_LOG" 2>&1; then
         tail -n 30 "$PIP_LOG" >&2
         echo "setup: ERROR: pip install failed (full log: $PIP_LOG)" >&2
         exit 1
@@ -139,6 +144,27 @@ else
     printf '%s\n' "$want_hash" >"$STAMP"
     log "venv ready in $((SECONDS - t0)) s"
 fi
+
+# --- The snakec wheel ---------------------------------------------------------
+# Built from the current source every run (cargo makes it incremental) and installed
+# over the previous one, so that the Python tests never see a stale package.
+t0=$SECONDS
+WHEELS="$ROOT/target/wheels"
+rm -f "$WHEELS"/snakec-*.whl
+WHEEL_LOG="$VENV/.wheel-build.log"
+if ! "$VENV/bin/maturin" build --release --strip --locked -m "$ROOT/crates/snakec-py/Cargo.toml" \
+        --out "$WHEELS" >"$WHEEL_LOG" 2>&1; then
+    tail -n 30 "$WHEEL_LOG" >&2
+    echo "setup: ERROR: building the snakec wheel failed (full log: $WHEEL_LOG)" >&2
+    exit 1
+fi
+if ! "$VENV/bin/python" -m pip install --disable-pip-version-check --no-input --no-deps \
+        --force-reinstall "$WHEELS"/snakec-*.whl >>"$WHEEL_LOG" 2>&1; then
+    tail -n 30 "$WHEEL_LOG" >&2
+    echo "setup: ERROR: installing the snakec wheel failed (full log: $WHEEL_LOG)" >&2
+    exit 1
+fi
+log "snakec wheel built and installed in $((SECONDS - t0)) s"
 
 # --- Verification ------------------------------------------------------------
 failed=()
@@ -155,6 +181,8 @@ check "/usr/include/simavr/sim_avr.h" test -f /usr/include/simavr/sim_avr.h
 check "Arduino AVR core"   test -f /usr/share/arduino/hardware/arduino/avr/cores/arduino/Arduino.h
 check "venv imports (mujoco, pybullet, trimesh, manifold3d, numpy, yourdfpy)" \
     "$VENV/bin/python" -c 'import mujoco, pybullet, trimesh, manifold3d, numpy, yourdfpy'
+check "venv imports (snakec, gymnasium, pyarrow, polars, ray, pytest, hypothesis)" \
+    "$VENV/bin/python" -c 'import snakec, snakec.envs, gymnasium, pyarrow, polars, ray, pytest, hypothesis'
 command -v openscad >/dev/null 2>&1 || warn "openscad not available (benchmark only)"
 
 if [ "${#failed[@]}" -gt 0 ]; then

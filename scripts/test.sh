@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The full test suite on a fresh machine: installs the validators (scripts/setup.sh),
-# builds snakec, and runs every test, including those that drive the real tools
-# (avr-gcc, simavr, check_urdf, admesh, MuJoCo, PyBullet, trimesh, manifold3d).
+# builds snakec and its Python wheel, and runs every test, including those that drive
+# the real tools (avr-gcc, simavr, check_urdf, admesh, MuJoCo, PyBullet, trimesh,
+# manifold3d), then the Python package's pytest suites (API, errors, Gymnasium
+# environments, Ray).
 # It also checks the format (cargo fmt) and lints (clippy, warnings as errors). Under
 # CI=true a missing validator fails the run instead of skipping its tests.
 set -euo pipefail
@@ -19,3 +21,8 @@ cargo clippy --release --locked --workspace --all-targets -- -D warnings
 
 cargo build --release --locked --workspace
 cargo test --release --locked --workspace -- --test-threads 2
+
+# The Python package (installed into the venv by setup.sh) against the binary built
+# above; every test dependency is pinned and installed, so none is skipped.
+SNAKEC_BIN="$PWD/target/release/snakec" .venv-validators/bin/python -m pytest \
+    crates/snakec-py/tests -q -p no:cacheprovider --timeout 600

@@ -1,6 +1,7 @@
 //! The crate graph is the pipeline, and its arrows point one way: `snakec-core` builds
 //! with no C/C++ build, no CLI and no plotting (what the Python package and the
-//! learners need), geometry depends only on core, emit on core and geometry. Read from
+//! learners need), geometry depends only on core, emit on core and geometry, and the
+//! Python bindings on the library crates, not on the CLI. Read from
 //! `cargo tree`, so a new dependency that breaks a layer fails here.
 
 use std::collections::BTreeSet;
@@ -66,6 +67,13 @@ fn arrows_point_one_way() {
     let emit = tree("snakec-emit");
     assert!(emit.contains("snakec-core") && emit.contains("snakec-geometry"));
     forbid("snakec-emit", &emit, &["snakec", "clap", "indicatif"]);
+    // The Python package binds the library crates, never the CLI.
+    let py = tree("snakec-py");
+    assert!(py.contains("snakec-core") && py.contains("snakec-emit") && py.contains("pyo3"), "{py:?}");
+    forbid("snakec-py", &py, &["snakec", "clap", "indicatif"]);
+    for lib in ["snakec-core", "snakec-geometry", "snakec-emit"] {
+        forbid(lib, &tree(lib), &["snakec-py", "pyo3", "numpy"]);
+    }
 }
 
 #[test]

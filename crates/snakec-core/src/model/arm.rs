@@ -55,6 +55,25 @@ impl Kin {
         translation(&self.forward(q))
     }
 
+    /// Points along the centre line, base to tip: the base, then `per_section` points
+    /// along each section's arc and the top of its endcap.
+    pub fn centre_line(&self, q: &[f64], per_section: usize) -> Vec<Vector3<f64>> {
+        let m = per_section.max(1);
+        let cap = self.cap();
+        let mut t = Matrix4::identity();
+        let mut pts = vec![Vector3::zeros()];
+        for i in 0..self.sections {
+            let (direction, kappa) = (q[2 * i], q[2 * i + 1]);
+            t *= cap;
+            for j in 1..=m {
+                pts.push(translation(&(t * arc_in_plane(kappa, direction, self.length * j as f64 / m as f64))));
+            }
+            t = t * arc_in_plane(kappa, direction, self.length) * cap;
+            pts.push(translation(&t));
+        }
+        pts
+    }
+
     /// d(section)/dγ and d(section)/dκ.
     fn section_derivatives(&self, direction: f64, kappa: f64) -> (Matrix4<f64>, Matrix4<f64>) {
         let cap = self.cap();

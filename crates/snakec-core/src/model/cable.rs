@@ -229,12 +229,141 @@ pub fn section_baseline(p: &SectionParams, bend: f64, direction: f64) -> Vec<f64
         .collect()
 }
 
+/// Contraction L − l_i of every cable of a section under the immersed-cable statics,
+/// for a bend vector v = φ_b·(cos γ, sin γ).
+pub fn section_contractions(p: &SectionParams, v: [f64; 2]) -> Result<Vec<f64>, StaticsError> {
+    let bend = v[0].hypot(v[1]);
+    let direction = if bend > 0.0 { v[1].atan2(v[0]) } else { 0.0 };
+    Ok(section_statics(p, bend, direction)?.iter().map(|c| p.length - c.length).collect())
+}
+
+/// The inverse of the statics: the bend vector φ_b·(cos γ, sin γ) of a section whose
+/// cable contractions ([`section_contractions`]) are closest, in least squares, to
+/// `wanted`, and the rms misfit. Exact when the contractions are a pose's own; a
+/// command no pose meets (a cable pulled against its neighbours) gets the nearest.
+///
+/// Levenberg–Marquardt on the two components with a central-difference Jacobian,
+/// from `guess` or, without one, from eq 6.28 inverted: the baseline contractions
+/// d·φ_b·cos(θ_i − γ) are a first harmonic in the layout angle θ_i, so
+/// v = 2/(n·d)·Σ c_i·(cos θ_i, sin θ_i) for n ≥ 3. Bends stay below `max_bend`.
+pub fn section_pose(
+    p: &SectionParams,
+    wanted: &[f64],
+    guess: Option<[f64; 2]>,
+    max_bend: f64,
+) -> Result<([f64; 2], f64), StaticsError> {
+    let n = p.cables;
+    let cap = |v: [f64; 2]| {
+        let b = v[0].hypot(v[1]);
+        if b > max_bend {
+            [v[0] * max_bend / b, v[1] * max_bend / b]
+        } else {
+            v
+        }
+    };
+    let mut v = cap(guess.unwrap_or_else(|| {
+        let k = 2.0 / (n as f64 * p.offset);
+        (0..n).fold([0.0, 0.0], |a, i| {
+            let (s, c) = layout_angle(i, n).sin_cos();
+            [a[0] + k * wanted[i] * c, a[1] + k * wanted[i] * s]
+        })
+    }));
+    let cost = |v: [f64; 2]| -> Result<(Vec<f64>, f64), StaticsError> {
+        let r: Vec<f64> = section_contractions(p, v)?.iter().zip(wanted).map(|(m, w)| m - w).collect();
+        let c = r.iter().map(|x| x * x).sum();
+        Ok((r, c))
+    };
+    let (mut r, mut c) = cost(v)?;
+    let mut lambda = 1e-3;
+    let h = 1e-7;
+    for _ in 0..50 {
+        if c.sqrt() <= 1e-12 * p.length {
+            break;
+        }
+        // J = ∂r/∂v by central differences.
+        let mut jac = vec![[0.0; 2]; n];
+        for k in 0..2 {
+            let (mut a, mut b) = (v, v);
+            a[k] += h;
+            b[k] -= h;
+            let (ra, rb) = (section_contractions(p, a)?, section_contractions(p, b)?);
+            for i in 0..n {
+                jac[i][k] = (ra[i] - rb[i]) / (2.0 * h);
+            }
+        }
+        let (mut a11, mut a12, mut a22, mut g1, mut g2) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for i in 0..n {
+            a11 += jac[i][0] * jac[i][0];
+            a12 += jac[i][0] * jac[i][1];
+            a22 += jac[i][1] * jac[i][1];
+            g1 += jac[i][0] * r[i];
+            g2 += jac[i][1] * r[i];
+        }
+        let mut improved = false;
+        for _ in 0..20 {
+            let (b11, b22) = (a11 * (1.0 + lambda) + 1e-30, a22 * (1.0 + lambda) + 1e-30);
+            let det = b11 * b22 - a12 * a12;
+            let step = [(b22 * g1 - a12 * g2) / det, (b11 * g2 - a12 * g1) / det];
+            let trial = cap([v[0] - step[0], v[1] - step[1]]);
+            if let Ok((rt, ct)) = cost(trial) {
+                if ct < c {
+                    (v, r, c) = (trial, rt, ct);
+                    lambda = (lambda * 0.3).max(1e-12);
+                    improved = true;
+                    break;
+                }
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            break;
+        }
+    }
+    Ok((v, (c / n as f64).sqrt()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn params(k_c: f64) -> SectionParams {
         SectionParams { length: 0.1, offset: 0.01, cables: 3, k_b: 8e-4, k_c }
+    }
+
+    #[test]
+    fn section_pose_inverts_the_statics() {
+        // Poses all round the section, near and between cables, soft and stiff bodies.
+        for (k_c, cables) in [(5e4, 3), (5e5, 4), (2e4, 6)] {
+            let p = SectionParams { cables, ..params(k_c) };
+            for &bend in &[0.05, 0.4, 1.0, 1.9] {
+                for k in 0..12 {
+                    let g = TAU * k as f64 / 12.0 + 0.013;
+                    let v = [bend * g.cos(), bend * g.sin()];
+                    let c = section_contractions(&p, v).unwrap();
+                    let (got, misfit) = section_pose(&p, &c, None, 2.5).unwrap();
+                    assert!(misfit < 1e-10, "{k_c} {cables} {bend} {g}: misfit {misfit}");
+                    assert!((got[0] - v[0]).abs() < 1e-7 && (got[1] - v[1]).abs() < 1e-7, "{v:?} -> {got:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn contractions_are_the_baseline_plus_the_sink() {
+        // The unloaded cables sit at eq 6.28; the loaded ones are shorter (they sink in).
+        let p = params(5e4);
+        let (bend, g): (f64, f64) = (0.8, 0.3);
+        let c = section_contractions(&p, [bend * g.cos(), bend * g.sin()]).unwrap();
+        let base = section_baseline(&p, bend, g);
+        let st = section_statics(&p, bend, g).unwrap();
+        for i in 0..3 {
+            let b = p.length - base[i];
+            if st[i].tension > 0.0 {
+                assert!(c[i] > b, "{i}: {} <= {b}", c[i]);
+            } else {
+                assert!((c[i] - b).abs() < 1e-15);
+            }
+        }
     }
 
     #[test]

@@ -4,6 +4,7 @@
 pub mod airpath;
 pub mod allocation;
 pub mod arm;
+pub mod arm_reach;
 pub mod cable;
 pub mod cable_steps;
 pub mod chain;

@@ -523,39 +523,37 @@ impl Plan {
         let width = self.axes.len() + self.metrics.len();
         let chunks: Vec<std::ops::Range<u64>> =
             (range.start..range.end).step_by(CHUNK as usize).map(|s| s..(s + CHUNK).min(range.end)).collect();
-        let parts: Vec<Option<(Vec<Vec<f64>>, Stats, Option<Vec<Diagnostic>>)>> = chunks
+        let parts: Vec<Option<Table>> = chunks
             .into_par_iter()
             .map(|r| {
                 if cancel.load(std::sync::atomic::Ordering::Relaxed) {
                     return None;
                 }
-                let mut cols = vec![Vec::with_capacity((r.end - r.start) as usize); width];
-                let mut first_error = None;
-                let (na, nm) = (self.axes.len(), self.metrics.len());
-                let stats = self.evaluate(r, &mut first_error, |b, n| {
+                let mut t = Table::empty(width);
+                let na = self.axes.len();
+                t.stats = self.evaluate(r, &mut t.first_error, |b, n| {
                     for r in (0..n).filter(|&r| b.valid[r]) {
-                        for k in 0..na {
-                            cols[k].push(b.vals[r * na + k]);
-                        }
-                        for k in 0..nm {
-                            cols[na + k].push(b.metrics[r * nm + k]);
+                        let vals = b.vals[r * na..(r + 1) * na].iter();
+                        let metrics = b.metrics[r * (width - na)..(r + 1) * (width - na)].iter();
+                        for (col, &v) in t.columns.iter_mut().zip(vals.chain(metrics)) {
+                            col.push(v);
                         }
                     }
                 });
-                Some((cols, stats, first_error))
+                Some(t)
             })
             .collect();
-        let mut table = Table { columns: vec![Vec::new(); width], stats: Stats::default(), first_error: None };
+        let mut table = Table::empty(width);
         for part in parts {
-            let (cols, stats, err) = part?;
-            for (all, c) in table.columns.iter_mut().zip(cols) {
+            let part = part?;
+            for (all, c) in table.columns.iter_mut().zip(part.columns) {
                 all.extend_from_slice(&c);
             }
-            table.stats.points += stats.points;
-            table.stats.invalid += stats.invalid;
-            table.stats.no_value += stats.no_value;
+            table.stats.points += part.stats.points;
+            table.stats.invalid += part.stats.invalid;
+            table.stats.no_value += part.stats.no_value;
             if table.first_error.is_none() {
-                table.first_error = err;
+                table.first_error = part.first_error;
             }
         }
         Some(table)
@@ -795,6 +793,12 @@ pub struct Table {
     pub stats: Stats,
     /// Why the first invalid point was refused.
     pub first_error: Option<Vec<Diagnostic>>,
+}
+
+impl Table {
+    fn empty(width: usize) -> Table {
+        Table { columns: vec![Vec::new(); width], stats: Stats::default(), first_error: None }
+    }
 }
 
 /// One chunk's output.
