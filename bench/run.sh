@@ -3,7 +3,9 @@
 # - PyElastica's continuum snake (venv pinned by bench/requirements.txt) beside snakec;
 # - kinematic-snake, the same COM model in Python (venv pinned by
 #   bench/requirements-kinematic-snake.txt), beside snakec;
-# - the §4.2.3 robot's simulated seconds per wall second, one env and a batch.
+# - the §4.2.3 robot's simulated seconds per wall second, one env and a batch;
+# - the navigation environment from Python against its NumPy port (bench/nav_env.py),
+#   in the project venv that scripts/setup.sh makes.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 VENV=.venv-bench
@@ -21,3 +23,5 @@ mkdir -p target/bench
 "$VENV/bin/python" bench/pyelastica_snake.py target/bench/pyelastica.json 11
 "$KS/bin/python" bench/kinematic_snake_check.py target/bench/kinematic_snake.json
 cargo run --release --example bench_serpentine -- target/bench/pyelastica.json target/bench/kinematic_snake.json
+scripts/setup.sh
+.venv-validators/bin/python bench/nav_env.py

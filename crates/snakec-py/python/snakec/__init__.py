@@ -155,7 +155,8 @@ def load(path: str | os.PathLike[str], overrides: Mapping[str, Any] | None = Non
 
 
 def loads(text: str, overrides: Mapping[str, Any] | None = None, *, name: str = "<string>") -> Design:
-    """A design from TOML text."""
+    """A design from TOML text. ``name`` is how diagnostics name the source (the CLI
+    uses the file path); ``overrides`` are applied like ``--set``."""
     if not isinstance(text, str):
         raise TypeError(f"text must be a str of TOML, not {type(text).__name__}")
     if not isinstance(name, str):

@@ -1,0 +1,82 @@
+"""Side-by-side benchmark of the navigation environment (issue 12's goal): snakec's
+native environment against the straightforward NumPy port in bench/nav_env_numpy.py.
+
+1. Same trajectory: both play the same random actions from the same start, and the
+   observations must agree (to 1e-9 m over the compared periods).
+2. Speed, one step = one drive period: the NumPy port (one environment), one native
+   environment, and the native batch of 64 (the vector environment's engine, on all
+   cores, GIL released).
+
+Run with the project's venv: .venv-validators/bin/python bench/nav_env.py
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+import gymnasium as gym  # noqa: E402
+
+import snakec  # noqa: E402,F401
+from snakec.envs.navigation import NavigationVectorEnv  # noqa: E402
+from nav_env_numpy import NumpyNavEnv  # noqa: E402
+
+
+def actions(n, seed=0):
+    return np.random.default_rng(seed).uniform(-1, 1, (n, 3))
+
+
+def same_trajectory(periods: int, elements: int, steps: int) -> float:
+    env = gym.make("snakec/Navigation-v0", target=(3.0, 3.0), elements=elements, steps_per_period=steps).unwrapped
+    env.reset(seed=0)
+    ref = NumpyNavEnv(elements, steps)
+    ref.reset((3.0, 3.0))
+    worst = 0.0
+    for a in actions(periods):
+        o, *_ = env.step(a)
+        s, *_ = ref.step(a[0] * ref.max_bias, a[1] * ref.max_bias, a[2])
+        s = s.copy()
+        s[3:] /= ref.max_bias
+        worst = max(worst, float(np.max(np.abs(o[:3] - s[:3]))), float(np.max(np.abs(o[3:] - s[3:]))))
+    return worst
+
+
+def rate(step, n) -> float:
+    t = time.perf_counter()
+    for i in range(n):
+        step(i)
+    return n / (time.perf_counter() - t)
+
+
+def main():
+    elements, steps = 125, 100  # the design's [simulation], the environment's default
+    worst = same_trajectory(10, elements, steps)
+    print(f"same trajectory over 10 periods: largest difference {worst:.2e}")
+    assert worst < 1e-9, worst
+
+    acts = actions(200)
+    ref = NumpyNavEnv(elements, steps)
+    ref.reset((3.0, 3.0))
+    numpy_rate = rate(lambda i: ref.step(acts[i, 0] * ref.max_bias, acts[i, 1] * ref.max_bias, acts[i, 2]), 5)
+
+    env = gym.make("snakec/Navigation-v0", target=(3.0, 3.0)).unwrapped
+    env.reset(seed=0)
+    single = rate(lambda i: env.step(acts[i % 200]), 100)
+
+    batch = 64
+    venv = NavigationVectorEnv(batch, target=(3.0, 3.0))
+    venv.reset(seed=0)
+    ba = np.random.default_rng(1).uniform(-1, 1, (batch, 3))
+    vec = batch * rate(lambda i: venv.step(ba), 10)
+
+    print(f"NumPy port, 1 env:        {numpy_rate:10.1f} steps/s")
+    print(f"snakec, 1 env:            {single:10.1f} steps/s  ({single / numpy_rate:.0f}x)")
+    print(f"snakec, batch {batch} ({os.cpu_count()} cores): {vec:10.1f} steps/s  ({vec / numpy_rate:.0f}x)")
+
+
+if __name__ == "__main__":
+    main()
