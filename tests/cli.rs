@@ -185,3 +185,23 @@ fn the_manifest_lists_what_the_simulators_cannot_express() {
     let m: serde_json::Value = serde_json::from_slice(&fs::read(out.join("manifest.json")).unwrap()).unwrap();
     assert!(!m["simulator_limitations"].as_array().unwrap().iter().any(|l| l.as_str().unwrap().contains("mu_b")));
 }
+
+/// Issue 14, item 4: an arm path out of reach is refused by check and build, located at
+/// the path's fields, and no firmware is written; a tolerance wide enough accepts it.
+#[test]
+fn an_unreachable_arm_trajectory_builds_nothing() {
+    let out = common::scratch("arm-unreachable").join("out");
+    let far = r#"arm.trajectory.center=["0 mm","0 mm","500 mm"]"#;
+    let run = |args: &[&str]| common::snakec().args(args).output().expect("run snakec");
+    let r = run(&["build", "designs/arm2.toml", "--set", far, "-o", out.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("error[E0026]") && stderr.contains("--set:1:"), "{stderr}");
+    assert!(!out.exists(), "nothing may be written");
+    assert_eq!(run(&["check", "designs/arm2.toml", "--set", far]).status.code(), Some(1));
+    // The tolerance is the design's: a looser one accepts the nearer miss of the err case.
+    assert_eq!(run(&["check", "tests/designs/err/arm_unreachable.toml"]).status.code(), Some(1));
+    let loose =
+        run(&["check", "tests/designs/err/arm_unreachable.toml", "--set", r#"arm.trajectory.tolerance="50 mm""#]);
+    assert_eq!(loose.status.code(), Some(0), "{}", String::from_utf8_lossy(&loose.stderr));
+}

@@ -302,8 +302,8 @@ fn warning_codes() -> BTreeSet<String> {
 #[test]
 fn every_warning_code_has_a_case() {
     let emitted = warning_codes();
-    // The printability codes and the two model warnings, at the time of writing.
-    assert!(emitted.len() >= 5, "the scan found too few warning codes: {emitted:?}");
+    // The printability codes and the pipe-contact warning, at the time of writing.
+    assert!(emitted.len() >= 4, "the scan found too few warning codes: {emitted:?}");
     let covered: BTreeSet<String> = cases(WARN, 1)
         .iter()
         .flat_map(|c| expectations(&fs::read_to_string(c).unwrap()))

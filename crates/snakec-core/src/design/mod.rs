@@ -232,6 +232,8 @@ pub struct Arm {
     /// Radial gap between printed parts that slot together, m.
     pub fit_clearance: f64,
     pub trajectory: Option<Trajectory>,
+    /// Largest tip error the IK may make along the trajectory, m.
+    pub tolerance: f64,
 }
 
 #[derive(Clone, Debug)]

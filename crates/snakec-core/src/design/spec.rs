@@ -173,6 +173,12 @@ const TRAJECTORY: &[Field] = &[
     f("end", Ty::List { item: &LEN_ITEM, min: 3, max: 3 }, Opt, "End point of the line."),
     f("period", PERIOD, Def(r#""10 s""#), "Time to go once around the circle or along the line."),
     f("samples", Ty::Int { min: 2, max: 100_000 }, Def("100"), "Points along the path."),
+    f(
+        "tolerance",
+        SMALL_LEN,
+        Def(r#""1 mm""#),
+        "Largest distance the tip may stray from the path under the inverse kinematics. A path the arm cannot track within it is refused (E0026), and no firmware is written for it.",
+    ),
 ];
 
 const ARM: &[Field] = &[

@@ -174,6 +174,7 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
             microsteps: b.int("microsteps") as u32,
             fit_clearance: 0.0,
             trajectory: b.sub("trajectory").and_then(|t| trajectory(&t, diags)),
+            tolerance: b.sub("trajectory").map_or(1e-3, |t| t.num("tolerance")),
         }),
     };
 

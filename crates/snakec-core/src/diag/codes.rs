@@ -83,7 +83,7 @@ codes! {
     NoStaticSolution = "E0025", "no-static-solution",
 "The cable statics (eq 6.13-6.21) have no solution for a requested bend: for\nexample the bend is so large that a cable would pass the centre of curvature\n(κ·d ≥ 1), or the bending plane cannot be reached with the cables there are.";
     Unreachable = "E0026", "unreachable",
-"The inverse kinematics (eq 6.25-6.27) could not bring the arm's tip to a target:\nthe target lies outside the arm's workspace or the solver stalled. The message\ngives the remaining distance.";
+"The inverse kinematics (eq 6.25-6.27) cannot keep the arm's tip on [arm.trajectory]:\nthe path leaves the arm's workspace, or its start cannot be reached. The message\ngives the largest miss. It is an error, not a warning, because the firmware plays the\nIK's cable lengths: the real arm would go somewhere else. Move the path inside the\nworkspace, or raise arm.trajectory.tolerance if the arm may stray that far.";
     TooThinToPrint = "E0027", "too-thin-to-print",
 "A wall, web or gap of a part that snakec meshes would be thinner than can be made.\n\nFDM walls need at least two extrusion widths (2 x 0.45 mm = 0.9 mm, Table 2.2):\na thinner wall prints with gaps and the chamber leaks. The same limit holds for the\nsilicone webs of cast parts, which tear when thinner, and a jetted snakeskin needs\n0.2 mm of base under and over each scale's anchor. The message names the wall and\nits thickness; thicken it, or make the part larger.";
     Internal = "E0999", "internal",

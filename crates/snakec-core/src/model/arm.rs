@@ -457,11 +457,11 @@ pub fn tracking(kin: &Kin, p: &SectionParams, tr: &Trajectory) -> Tracking {
     Tracking { kind: tr.kind(), samples, max_error, start_reached: reached, statics_failure }
 }
 
-/// Whether the tracking reaches its path: the start was reached and the tip never
-/// strays by more than 1 mm.
+/// Whether the tracking reaches its path: the tip never strays by more than
+/// `tolerance` (the design's `arm.trajectory.tolerance`), the start included.
 impl Tracking {
-    pub fn reaches(&self) -> bool {
-        self.start_reached && self.max_error <= 1e-3
+    pub fn reaches(&self, tolerance: f64) -> bool {
+        self.max_error <= tolerance
     }
 }
 

@@ -1,8 +1,10 @@
 //! The arm's models must have answers: the cable statics (eq 6.13-6.21) for every
 //! `[[poses]]` entry and every sample of the trajectory (E0025), and the inverse
-//! kinematics (eq 6.25-6.27) must keep the tip on the trajectory (E0026, a warning).
+//! kinematics (eq 6.25-6.27) must keep the tip within `arm.trajectory.tolerance` of the
+//! trajectory (E0026): the firmware plays the IK's cable lengths, so a path the IK
+//! cannot track would drive the real arm somewhere else.
 
-use crate::design::{Body, Design};
+use crate::design::{Body, Design, Trajectory};
 use crate::diag::{Code, Diagnostic};
 use crate::model::arm::{self, cable_lengths, Kin, MAX_BEND};
 
@@ -28,18 +30,32 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 .hint("move the trajectory closer to the arm's straight pose"),
         );
     }
-    if !tracking.reaches() {
+    if !tracking.reaches(a.tolerance) {
+        let start = if tracking.start_reached { "" } else { " (its start is out of reach)" };
+        let what = format!(
+            "the arm's tip misses the trajectory{start} by up to {:.1} mm, more than its tolerance of {:.1} mm",
+            tracking.max_error * 1e3,
+            a.tolerance * 1e3
+        );
+        // Point at the fields that place the path.
+        let (primary, other) = match tr {
+            Trajectory::Circle { .. } => {
+                (("arm.trajectory.center", "the path's centre"), ("arm.trajectory.radius", "and radius"))
+            }
+            Trajectory::Line { .. } => {
+                (("arm.trajectory.end", "the path's end"), ("arm.trajectory.start", "and start"))
+            }
+        };
         out.push(
-            Diagnostic::warning(
-                Code::Unreachable,
-                format!("the arm's tip misses the trajectory by up to {:.1} mm", tracking.max_error * 1e3),
-            )
-            .at(d.span("arm.trajectory"), "this trajectory")
-            .hint(format!(
-                "keep the path inside the workspace: within {:.0} mm of the base, bends up to {:.0} deg per section",
-                (kin.length + 2.0 * kin.endcap) * kin.sections as f64 * 1e3,
-                MAX_BEND.to_degrees()
-            )),
+            Diagnostic::error(Code::Unreachable, what)
+                .at(d.span(primary.0), primary.1)
+                .also(d.span(other.0), other.1)
+                .hint(format!(
+                    "keep the path inside the workspace: within {:.0} mm of the base, bends up to {:.0} deg per section",
+                    (kin.length + 2.0 * kin.endcap) * kin.sections as f64 * 1e3,
+                    MAX_BEND.to_degrees()
+                ))
+                .hint("or, if the arm may stray that far, raise arm.trajectory.tolerance"),
         );
     }
 }
