@@ -249,6 +249,7 @@ mod tests {
             microsteps: 16,
             fit_clearance: 2e-4,
             trajectory: None,
+            tolerance: 1e-3,
         }
     }
 
