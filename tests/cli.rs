@@ -205,3 +205,43 @@ fn an_unreachable_arm_trajectory_builds_nothing() {
         run(&["check", "tests/designs/err/arm_unreachable.toml", "--set", r#"arm.trajectory.tolerance="50 mm""#]);
     assert_eq!(loose.status.code(), Some(0), "{}", String::from_utf8_lossy(&loose.stderr));
 }
+
+/// Issue 15, item 4: shell completions, man pages, the metrics in `sweep --help`, and
+/// `sweep --list-fields`.
+#[test]
+fn completions_man_pages_and_sweep_help() {
+    let run = |args: &[&str]| common::snakec().args(args).output().expect("run snakec");
+    let text = |o: &std::process::Output| String::from_utf8_lossy(&o.stdout).into_owned();
+    for shell in ["bash", "zsh", "fish"] {
+        let o = run(&["completions", shell]);
+        assert!(o.status.success(), "{shell}");
+        let script = text(&o);
+        assert!(script.contains("snakec") && script.contains("sweep") && script.contains("list-fields"), "{shell}");
+    }
+    let dir = common::scratch("man");
+    assert!(run(&["man", "-o", dir.to_str().unwrap()]).status.success());
+    for page in ["snakec.1", "snakec-build.1", "snakec-sweep.1", "snakec-completions.1"] {
+        let roff = std::fs::read_to_string(dir.join(page)).unwrap_or_else(|e| panic!("{page}: {e}"));
+        assert!(roff.starts_with(".ie") || roff.contains(".TH"), "{page} is not a man page");
+    }
+    let sweep_man = std::fs::read_to_string(dir.join("snakec-sweep.1")).unwrap();
+    assert!(sweep_man.contains("encapsulating_radius"), "the metrics belong in the sweep page");
+    // Every metric appears in the help, under its family.
+    let help = text(&run(&["sweep", "--help"]));
+    for m in snakec_core::model::sweep::METRICS {
+        assert!(help.contains(m.1), "{} missing from sweep --help", m.1);
+    }
+    // The listed fields are exactly what --vary accepts.
+    let listed = text(&run(&["sweep", "designs/spiral6.toml", "--list-fields"]));
+    assert!(listed.contains("waveform.bend") && listed.contains("an angle (deg)"), "{listed}");
+    assert!(!listed.contains("arm.") && !listed.contains("planar."), "other families' fields: {listed}");
+    for (path, _) in snakec_core::model::sweep::fields(snakec_core::design::Family::Spiral) {
+        let path = path.replace(".N", ".0").replace(".M", ".0");
+        snakec_core::model::sweep::parse_axis(&format!("{path}=1..2:1"), snakec_core::design::Family::Spiral)
+            .map(|_| ())
+            .or_else(|e| if e.contains("needs a unit") || e.contains("whole number") { Ok(()) } else { Err(e) })
+            .unwrap_or_else(|e| panic!("{path}: {e}"));
+    }
+    let arm = text(&run(&["sweep", "designs/arm2.toml", "--list-fields"]));
+    assert!(arm.contains("poses.N.bend.M") && arm.contains("arm.trajectory.tolerance"), "{arm}");
+}

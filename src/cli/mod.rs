@@ -3,12 +3,14 @@
 
 mod build;
 mod check;
+mod completions;
 mod explain;
+mod man;
 mod schema;
 mod simulate;
 mod sweep;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use snakec_core::diag::{render, Diagnostic, FileId, Sources};
 use std::path::{Path, PathBuf};
 
@@ -49,6 +51,22 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Sweep numeric design fields over a grid and write metrics as CSV
     Sweep(sweep::SweepArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell)
+    Completions(completions::CompletionsArgs),
+    /// Write the man pages (snakec.1 and one per subcommand)
+    Man(man::ManArgs),
+}
+
+/// The command line as clap sees it, with the help texts computed at run time (the
+/// metrics of each family under `sweep --help`).
+pub fn command() -> clap::Command {
+    Args::command().mut_subcommand("sweep", |c| c.after_help(sweep::metrics_help()))
+}
+
+/// Parses the process arguments against [`command`]; exits with clap's usage error.
+pub fn parse() -> Args {
+    let matches = command().get_matches();
+    Args::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
 }
 
 pub fn run(args: Args) -> i32 {
@@ -59,6 +77,8 @@ pub fn run(args: Args) -> i32 {
         Command::Explain(a) => explain::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Completions(a) => completions::run(a),
+        Command::Man(a) => man::run(a),
     };
     exit as i32
 }

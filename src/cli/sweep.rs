@@ -15,8 +15,11 @@ pub struct SweepArgs {
     /// Design file
     pub file: PathBuf,
     /// A field to vary, by dotted path, with units: --vary waveform.bend=0deg..150deg:5deg
-    #[arg(long = "vary", value_name = "PATH=START..END:STEP", required = true)]
+    #[arg(long = "vary", value_name = "PATH=START..END:STEP", required_unless_present = "list_fields")]
     pub vary: Vec<String>,
+    /// List every field this design's sweeps can vary, with its type and unit, and exit
+    #[arg(long = "list-fields")]
+    pub list_fields: bool,
     /// A metric to report (repeatable); default: the family's main metrics
     #[arg(long = "metric", value_name = "NAME")]
     pub metric: Vec<String>,
@@ -80,6 +83,10 @@ pub fn run(a: SweepArgs) -> Exit {
         return Exit::DesignErrors;
     }
     let Some(base) = base else { return Exit::DesignErrors };
+    if a.list_fields {
+        print!("{}", list_fields(base.family));
+        return Exit::Ok;
+    }
     let mut axes = Vec::new();
     for v in &a.vary {
         match sweep::parse_axis(v, base.family) {
@@ -197,4 +204,41 @@ pub fn run(a: SweepArgs) -> Exit {
         }
     }
     Exit::Ok
+}
+
+/// The `--list-fields` table: path, type in words, description.
+fn list_fields(family: snakec_core::design::Family) -> String {
+    let rows: Vec<(String, String, &str)> = sweep::fields(family)
+        .into_iter()
+        .map(|(p, f)| {
+            // A list item has the list's item type.
+            let ty = match &f.ty {
+                snakec_core::design::spec::Ty::List { item, .. } if p.ends_with(".M") => item,
+                ty => ty,
+            };
+            (p, snakec_core::design::schema::type_words(ty), f.doc)
+        })
+        .collect();
+    let w = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
+    let name = family.as_str();
+    let article = if name.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
+    let mut out = format!("Fields {article} {name} design's sweeps can vary (N, M: indices from 0):\n");
+    for (p, ty, doc) in rows {
+        let first = doc.split(". ").next().unwrap_or(doc).trim_end_matches('.');
+        out.push_str(&format!("  {p:<w$}  {ty}: {first}\n"));
+    }
+    out
+}
+
+/// The metrics of each family, for `sweep --help`.
+pub fn metrics_help() -> String {
+    let mut out = String::from("Metrics (--metric NAME), by family:\n");
+    for (label, family) in [("spiral", Some("spiral")), ("arm", Some("arm")), ("any design with a skin", None)] {
+        out.push_str(&format!("  {label}:\n"));
+        for m in sweep::METRICS.iter().filter(|m| m.3.map(|f| f.as_str()) == family) {
+            out.push_str(&format!("    {:<28} {:>4}  {}\n", m.1, m.2, m.4));
+        }
+    }
+    out.push_str("\nList the fields a design can vary with `snakec sweep DESIGN --list-fields`.");
+    out
 }

@@ -97,7 +97,8 @@ pub fn markdown_reference() -> String {
     out
 }
 
-fn type_words(ty: &Ty) -> String {
+/// A field's type in words, as the Markdown reference and `sweep --list-fields` show it.
+pub fn type_words(ty: &Ty) -> String {
     match ty {
         Ty::Int { min, max } => format!("integer {min}..{max}"),
         Ty::Num(r) => format!("number {}", range_words(r, Dim::NONE)),

@@ -279,14 +279,16 @@ fn setter(path: &str) -> Option<Setter> {
     None
 }
 
-/// Resolves a bare field name such as `bend` or `twist` to the one numeric field of
-/// that name a design of this family can have (`waveform.bend`, `spiral.twist`).
-/// Dotted paths are returned unchanged.
-pub fn resolve_path(name: &str, family: Family) -> Result<String, String> {
-    if name.contains('.') || name.contains('[') {
-        return Ok(name.to_string());
-    }
-    fn walk(fields: &[spec::Field], prefix: &str, name: &str, family: Family, out: &mut Vec<String>) {
+/// Every field a sweep of a `family` design can vary, with its description in the
+/// language: the numeric fields outside the other families' tables, and, in lists of
+/// tables, their numeric list items, written with placeholders (`poses.N.bend.M`).
+pub fn fields(family: Family) -> Vec<(String, &'static spec::Field)> {
+    fn walk(
+        fields: &'static [spec::Field],
+        prefix: &str,
+        family: Family,
+        out: &mut Vec<(String, &'static spec::Field)>,
+    ) {
         for f in fields {
             // Skip the bodies of the other families.
             if prefix.is_empty() && spec::FAMILIES.contains(&f.name) && f.name != family.as_str() {
@@ -294,17 +296,36 @@ pub fn resolve_path(name: &str, family: Family) -> Result<String, String> {
             }
             let path = if prefix.is_empty() { f.name.to_string() } else { format!("{prefix}.{}", f.name) };
             match &f.ty {
-                Ty::Table(t) => walk(t, &path, name, family, out),
-                Ty::Int { .. } | Ty::Num(_) | Ty::Qty(..) if f.name == name => out.push(path),
+                Ty::Table(t) => walk(t, &path, family, out),
+                Ty::Tables(t) => walk(t, &format!("{path}.N"), family, out),
+                Ty::Int { .. } | Ty::Num(_) | Ty::Qty(..) => out.push((path, f)),
+                Ty::List { item, .. } if prefix.contains(".N") && matches!(item, Ty::Num(_) | Ty::Qty(..)) => {
+                    out.push((format!("{path}.M"), f))
+                }
                 _ => {}
             }
         }
     }
-    let mut found = Vec::new();
-    walk(spec::DESIGN, "", name, family, &mut found);
+    let mut out = Vec::new();
+    walk(spec::DESIGN, "", family, &mut out);
+    out
+}
+
+/// Resolves a bare field name such as `bend` or `twist` to the one numeric field of
+/// that name a design of this family can have (`waveform.bend`, `spiral.twist`).
+/// Dotted paths are returned unchanged.
+pub fn resolve_path(name: &str, family: Family) -> Result<String, String> {
+    if name.contains('.') || name.contains('[') {
+        return Ok(name.to_string());
+    }
+    let mut found: Vec<String> =
+        fields(family).into_iter().filter(|(p, f)| f.name == name && !p.contains(".N")).map(|(p, _)| p).collect();
     match found.len() {
         1 => Ok(found.remove(0)),
-        0 => Err(format!("`{name}` is not a numeric field of a {} design; give its dotted path", family.as_str())),
+        0 => Err(format!(
+            "`{name}` is not a numeric field of a {} design; give its dotted path (`snakec sweep --list-fields` lists them)",
+            family.as_str()
+        )),
         _ => Err(format!("`{name}` is ambiguous: {}", found.join(", "))),
     }
 }
