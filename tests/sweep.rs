@@ -187,8 +187,21 @@ fn plots_for_one_and_two_fields() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.starts_with("<svg") && text.contains("</svg>"));
+        // Axes in the units the user wrote (degrees), not radians.
+        assert!(text.contains("waveform.bend (deg)"), "{name}: x axis unit");
         if name == "two" {
             assert!(text.matches("<rect").count() > 21 * 13, "a heatmap has a cell per point");
+            assert!(text.contains("spiral.twist (deg)"), "y axis unit");
+            // Viridis from end to end (the 1st..99th percentile clips to its ends), a
+            // colour bar naming the quantity and its unit, and the design's own point.
+            assert!(text.contains("#440154") && text.contains("#FEE825"), "viridis ends");
+            assert!(text.matches("encapsulating_radius (m)").count() >= 2, "title and colour bar");
+            assert!(text.contains("spiral6 design"), "the design's point");
+        } else {
+            // A legend entry per metric, with its unit, under the plot.
+            for label in ["encapsulating_radius (m)", "pitch (m)", "pipe_speed (m/s)"] {
+                assert!(text.contains(label), "legend: {label}");
+            }
         }
     }
 }

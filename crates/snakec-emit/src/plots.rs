@@ -249,74 +249,260 @@ fn skin_polar(k: &SkinModel) -> String {
 }
 
 /// A colour from a viridis-like ramp, t in [0, 1].
-fn ramp(t: f64) -> RGBColor {
-    const STOPS: [(f64, f64, f64); 5] =
-        [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { return RGBColor(230, 230, 230) };
-    let x = t * 4.0;
-    let i = (x.floor() as usize).min(3);
-    let f = x - i as f64;
-    let (a, b) = (STOPS[i], STOPS[i + 1]);
-    RGBColor((a.0 + f * (b.0 - a.0)) as u8, (a.1 + f * (b.1 - a.1)) as u8, (a.2 + f * (b.2 - a.2)) as u8)
+/// An axis label in the unit the user wrote the range in, and the factor from SI.
+fn axis_label(a: &snakec_core::model::sweep::Axis) -> (String, f64) {
+    match a.display_unit() {
+        Some((unit, per)) => (format!("{} ({unit})", a.path), 1.0 / per),
+        None => (a.path.clone(), 1.0),
+    }
+}
+
+/// A metric's name with its unit, as the CSV states it in SI.
+fn metric_label(m: snakec_core::model::sweep::Metric) -> String {
+    let unit = snakec_core::model::sweep::METRICS.iter().find(|x| x.0 == m).map_or("", |x| x.2);
+    if unit.is_empty() || unit == "1" {
+        m.name().to_string()
+    } else {
+        format!("{} ({unit})", m.name())
+    }
+}
+
+/// How the heatmap's values map to colour: linear over the 1st..99th percentile (so
+/// that a few extreme points do not flatten the rest), or logarithmic when the values
+/// are positive and span more than two decades.
+#[derive(Clone, Copy, Debug)]
+struct Scale {
+    lo: f64,
+    hi: f64,
+    log: bool,
+}
+
+impl Scale {
+    fn of(vals: &mut [f64]) -> Scale {
+        vals.sort_by(f64::total_cmp);
+        let (min, max) = (vals[0], vals[vals.len() - 1]);
+        if min > 0.0 && max / min > 100.0 {
+            return Scale { lo: min, hi: max, log: true };
+        }
+        let at = |q: f64| vals[((vals.len() - 1) as f64 * q).round() as usize];
+        let (lo, hi) = (at(0.01), at(0.99));
+        if hi > lo {
+            Scale { lo, hi, log: false }
+        } else {
+            Scale { lo: min, hi: if max > min { max } else { min + 1.0 }, log: false }
+        }
+    }
+
+    /// Position 0..1 of a value on the scale (clamped).
+    fn unit(&self, v: f64) -> f64 {
+        let t = if self.log {
+            (v.ln() - self.lo.ln()) / (self.hi.ln() - self.lo.ln())
+        } else {
+            (v - self.lo) / (self.hi - self.lo)
+        };
+        t.clamp(0.0, 1.0)
+    }
+
+    fn color(&self, v: f64) -> RGBColor {
+        if !v.is_finite() {
+            return RGBColor(230, 230, 230);
+        }
+        plotters::style::colors::colormaps::ViridisRGB.get_color(self.unit(v))
+    }
 }
 
 /// The sweep plot. `data` holds, per row, the varied values then the metric values.
+/// Axes are in the units the user wrote; one varied field gives a line per metric with
+/// a legend under the chart, two give a viridis heatmap of the first metric with a
+/// colour bar, and the design's own point marked where the design states it.
 pub fn sweep_svg(plan: &Plan, data: &[f64]) -> String {
     let na = plan.axes.len();
     let width = na + plan.metrics.len();
     let rows: Vec<&[f64]> = data.chunks(width).collect();
     if na == 1 {
-        let palette = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-        let series: Vec<(Vec<(f64, f64)>, RGBColor)> = (0..plan.metrics.len())
-            .map(|m| (rows.iter().map(|r| (r[0], r[na + m])).collect(), palette[m % palette.len()]))
-            .collect();
-        let (xr, yr) = bounds(series.iter().flat_map(|s| s.0.iter().copied()), 0.05);
-        let names: Vec<&str> = plan.metrics.iter().map(|m| m.name()).collect();
-        return line_chart(
-            &format!("sweep: {}", names.join(", ")),
-            &plan.axes[0].path,
-            "metric (SI)",
-            xr,
-            yr,
-            &series,
-            None,
-        );
+        return sweep_lines(plan, &rows);
     }
-    // Heatmap of the first metric, at most 200 × 200 cells.
     let (a0, a1) = (&plan.axes[0], &plan.axes[1]);
+    let ((xl, fx), (yl, fy)) = (axis_label(a0), axis_label(a1));
+    // At most 200 × 200 cells.
     let (s0, s1) = (a0.count.div_ceil(200).max(1), a1.count.div_ceil(200).max(1));
-    let vals: Vec<f64> = rows.iter().map(|r| r[na]).filter(|v| v.is_finite()).collect();
-    let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let span = if hi > lo { hi - lo } else { 1.0 };
+    let mut vals: Vec<f64> = rows.iter().map(|r| r[na]).filter(|v| v.is_finite()).collect();
     let mut svg = String::new();
+    if vals.is_empty() {
+        let root = SVGBackend::with_string(&mut svg, (W, H + 100)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let _ = root.titled("no valid points to plot", ("sans-serif", 18));
+        let _ = root.present();
+        drop(root);
+        return svg;
+    }
+    let scale = Scale::of(&mut vals);
     {
         let root = SVGBackend::with_string(&mut svg, (W, H + 100)).into_drawing_area();
         let _ = root.fill(&WHITE);
-        let x = (a0.value(0), a0.value(a0.count - 1) + a0.step);
-        let y = (a1.value(0), a1.value(a1.count - 1) + a1.step);
+        let (main, bar) = root.split_horizontally(W - 150);
+        let x = (a0.value(0) * fx, (a0.value(a0.count - 1) + a0.step) * fx);
+        let y = (a1.value(0) * fy, (a1.value(a1.count - 1) + a1.step) * fy);
         let (xr, yr) = ((x.0.min(x.1), x.0.max(x.1)), (y.0.min(y.1), y.0.max(y.1)));
-        if let Ok(mut ch) = ChartBuilder::on(&root)
-            .caption(format!("{} ({:.4e} .. {:.4e})", plan.metrics[0].name(), lo, hi), ("sans-serif", 16))
+        let title = metric_label(plan.metrics[0]);
+        if let Ok(mut ch) = ChartBuilder::on(&main)
+            .caption(&title, ("sans-serif", 18))
             .margin(15)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         {
-            let _ = ch.configure_mesh().x_desc(a0.path.as_str()).y_desc(a1.path.as_str()).draw();
+            let _ = ch.configure_mesh().disable_mesh().x_desc(xl.as_str()).y_desc(yl.as_str()).draw();
             // Place cells by their grid values, so that a shard's rows plot correctly too.
             let index = |a: &snakec_core::model::sweep::Axis, v: f64| ((v - a.start) / a.step).round() as usize;
             let _ = ch.draw_series(rows.iter().filter(|r| index(a0, r[0]) % s0 == 0 && index(a1, r[1]) % s1 == 0).map(
                 |r| {
-                    let (xa, ya) = (r[0], r[1]);
+                    let (xa, ya) = (r[0] * fx, r[1] * fy);
                     Rectangle::new(
-                        [(xa, ya), (xa + a0.step * s0 as f64, ya + a1.step * s1 as f64)],
-                        ramp((r[na] - lo) / span).filled(),
+                        [(xa, ya), (xa + a0.step * s0 as f64 * fx, ya + a1.step * s1 as f64 * fy)],
+                        scale.color(r[na]).filled(),
                     )
                 },
             ));
+            if let (Some(bx), Some(by)) = (plan.base_value(a0), plan.base_value(a1)) {
+                let p = (bx * fx, by * fy);
+                if p.0 >= xr.0 && p.0 <= xr.1 && p.1 >= yr.0 && p.1 <= yr.1 {
+                    let _ = ch.draw_series([
+                        Cross::new(p, 7, WHITE.stroke_width(4)),
+                        Cross::new(p, 7, BLACK.stroke_width(2)),
+                    ]);
+                    let _ = ch.draw_series([EmptyElement::at(p)
+                        + Text::new(
+                            format!("{} design", plan.base.name),
+                            (10, -18),
+                            ("sans-serif", 14).into_font().color(&WHITE),
+                        )]);
+                }
+            }
+        }
+        // The colour bar: the quantity and its unit, with its own axis.
+        let (lo, hi) = (scale.lo, scale.hi);
+        let label = if scale.log { format!("{title}, log scale") } else { title.clone() };
+        let steps = 100;
+        if scale.log {
+            if let Ok(mut cb) = ChartBuilder::on(&bar)
+                .margin_top(40)
+                .margin_bottom(60)
+                .margin_right(10)
+                .y_label_area_size(85)
+                .build_cartesian_2d(0.0..1.0, (lo..hi).log_scale())
+            {
+                let _ = cb
+                    .configure_mesh()
+                    .disable_mesh()
+                    .disable_x_axis()
+                    .y_desc(label.as_str())
+                    .y_label_style(("sans-serif", 13))
+                    .axis_desc_style(("sans-serif", 14))
+                    .draw();
+                let _ = cb.draw_series((0..steps).map(|k| {
+                    let (v0, v1) = (
+                        lo * (hi / lo).powf(k as f64 / steps as f64),
+                        lo * (hi / lo).powf((k + 1) as f64 / steps as f64),
+                    );
+                    Rectangle::new([(0.0, v0), (1.0, v1)], scale.color(0.5 * (v0 + v1)).filled())
+                }));
+            }
+        } else if let Ok(mut cb) = ChartBuilder::on(&bar)
+            .margin_top(40)
+            .margin_bottom(60)
+            .margin_right(10)
+            .y_label_area_size(85)
+            .build_cartesian_2d(0.0..1.0, lo..hi)
+        {
+            let _ = cb
+                .configure_mesh()
+                .disable_mesh()
+                .disable_x_axis()
+                .y_desc(label.as_str())
+                .y_label_style(("sans-serif", 13))
+                .axis_desc_style(("sans-serif", 14))
+                .draw();
+            let _ = cb.draw_series((0..steps).map(|k| {
+                let (v0, v1) =
+                    (lo + (hi - lo) * k as f64 / steps as f64, lo + (hi - lo) * (k + 1) as f64 / steps as f64);
+                Rectangle::new([(0.0, v0), (1.0, v1)], scale.color(0.5 * (v0 + v1)).filled())
+            }));
         }
         let _ = root.present();
     }
     svg
+}
+
+/// One varied field: a line per metric, x in the user's unit, the legend under the
+/// plot area so that it never covers a curve.
+fn sweep_lines(plan: &Plan, rows: &[&[f64]]) -> String {
+    let na = plan.axes.len();
+    let (xl, fx) = axis_label(&plan.axes[0]);
+    let palette = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+    let series: Vec<(Vec<(f64, f64)>, RGBColor)> = (0..plan.metrics.len())
+        .map(|m| (rows.iter().map(|r| (r[0] * fx, r[na + m])).collect(), palette[m % palette.len()]))
+        .collect();
+    let (xr, yr) = bounds(series.iter().flat_map(|s| s.0.iter().copied()), 0.05);
+    let units: Vec<&str> = plan
+        .metrics
+        .iter()
+        .filter_map(|&m| snakec_core::model::sweep::METRICS.iter().find(|x| x.0 == m).map(|x| x.2))
+        .collect();
+    let ydesc = if units.windows(2).all(|w| w[0] == w[1]) && units.first().is_some_and(|u| *u != "1") {
+        format!("value ({})", units[0])
+    } else {
+        "value (SI units, see legend)".into()
+    };
+    let legend_rows = plan.metrics.len().div_ceil(3) as u32;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (W, H + 24 * legend_rows)).into_drawing_area();
+        let _ = root.fill(&WHITE);
+        let (plot, legend) = root.split_vertically(H);
+        if let Ok(mut ch) = ChartBuilder::on(&plot)
+            .caption(format!("sweep over {}", plan.axes[0].path), ("sans-serif", 18))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(80)
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        {
+            let _ = ch.configure_mesh().x_desc(xl.as_str()).y_desc(ydesc.as_str()).draw();
+            for (pts, col) in &series {
+                let _ = ch
+                    .draw_series(LineSeries::new(pts.iter().copied().filter(|p| p.1.is_finite()), col.stroke_width(2)));
+            }
+        }
+        for (k, (&m, (_, col))) in plan.metrics.iter().zip(&series).enumerate() {
+            let (cx, cy) = (90 + 270 * (k % 3) as i32, 12 + 24 * (k / 3) as i32);
+            let _ = legend.draw(&PathElement::new(vec![(cx, cy), (cx + 30, cy)], col.stroke_width(3)));
+            let _ = legend.draw(&Text::new(metric_label(m), (cx + 38, cy - 7), ("sans-serif", 14)));
+        }
+        let _ = root.present();
+    }
+    svg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Scale;
+
+    #[test]
+    fn the_colour_scale_resists_outliers_and_goes_log_over_decades() {
+        // One huge value among ordinary ones: linear between the 1st and 99th
+        // percentiles, so the ordinary values spread over the colours.
+        let mut v: Vec<f64> = (0..1000).map(|i| i as f64).chain([1e9]).collect();
+        let s = Scale::of(&mut v);
+        assert!(!s.log || s.lo <= 0.0);
+        assert!(s.hi < 1e3 && s.unit(500.0) > 0.4 && s.unit(500.0) < 0.6, "{s:?}");
+        assert_eq!(s.unit(1e9), 1.0);
+        // Positive values over five decades: logarithmic, each decade a fifth.
+        let mut w: Vec<f64> = (0..=50).map(|i| 10f64.powf(i as f64 / 10.0)).collect();
+        let s = Scale::of(&mut w);
+        assert!(s.log && (s.unit(100.0) - 0.4).abs() < 1e-12, "{s:?}");
+        // A constant field still has a range.
+        let mut c = vec![2.0; 10];
+        let s = Scale::of(&mut c);
+        assert!(s.hi > s.lo);
+    }
 }

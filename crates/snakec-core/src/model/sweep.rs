@@ -42,6 +42,16 @@ impl Axis {
     pub fn value(&self, i: usize) -> f64 {
         self.start + self.step * i as f64
     }
+
+    /// The unit the user wrote the range's start in, and its size in SI units (e.g.
+    /// `("deg", 0.01745…)`), for plots in the user's units; `None` for plain numbers.
+    pub fn display_unit(&self) -> Option<(String, f64)> {
+        let FieldKind::Qty(..) = self.kind else { return None };
+        let start = self.text.split_once('=')?.1.split_once("..")?.0.trim();
+        let unit = start.trim_start_matches(|c: char| c.is_ascii_digit() || "+-.eE".contains(c)).trim();
+        let q = units::parse_quantity(&format!("1 {unit}")).ok()?;
+        (!unit.is_empty() && q.si > 0.0).then(|| (unit.to_string(), q.si))
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -578,6 +588,12 @@ impl Plan {
             }
         }
         Some(table)
+    }
+
+    /// The base design's own value of a varied field (SI), where the design gives it as
+    /// a plain field, for marking the design's point on a plot.
+    pub fn base_value(&self, axis: &Axis) -> Option<f64> {
+        crate::design::typed::number_at(&self.base.tree, &axis.path)
     }
 
     /// The column names of [`Self::table`] (and the CSV header's fields).
