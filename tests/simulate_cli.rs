@@ -263,3 +263,39 @@ fn the_skin_sets_the_ground_friction_when_there_is_one() {
         assert!((jh["friction"][k].as_f64().unwrap() - v).abs() < 1e-12, "{k}");
     }
 }
+
+/// Issue 15, item 3: the simulate plots have labelled axes with units, and the arm's
+/// error is in the unit its size reads best in (mm for a miss of half a metre, not
+/// "612695.86 µm").
+#[test]
+fn simulate_plots_label_their_axes_with_units() {
+    for (design, extra, labels) in [
+        ("designs/nav2023.toml", &["--periods", "2"][..], &["x (m)", "y (m)"][..]),
+        ("designs/spiral6.toml", &["--periods", "2"][..], &["t (s)", "x (mm)", "roll (deg)"][..]),
+        ("designs/arm2.toml", &["--periods", "1"][..], &["x (mm)", "y (mm)", "error (µm)"][..]),
+        (
+            "designs/arm2.toml",
+            &[
+                "--periods",
+                "1",
+                "--set",
+                r#"arm.trajectory.center=["0 mm","0 mm","500 mm"]"#,
+                "--set",
+                r#"arm.trajectory.tolerance="900 mm""#,
+            ][..],
+            &["error (mm)"][..],
+        ),
+    ] {
+        let name = format!("plot-{}", labels.last().unwrap().replace(['(', ')', ' '], ""));
+        let dir = scratch(&name);
+        let csv = dir.join("t.csv");
+        let o = snakec().args(["simulate", design]).args(extra).arg("-o").arg(&csv).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let svg = std::fs::read_to_string(csv.with_extension("svg")).unwrap();
+        for l in labels {
+            assert!(svg.contains(l), "{design} {extra:?}: no axis label {l}");
+        }
+        // Tick labels: numbers in <text> elements, not only lines.
+        assert!(svg.matches("<text").count() > 8, "{design}: no tick labels");
+    }
+}

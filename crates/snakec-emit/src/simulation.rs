@@ -156,9 +156,9 @@ fn arm_summary(inst: &Instance, a: &ArmRun) -> Value {
 }
 
 /// The target (grey) and tip (blue) paths seen from above, in mm, equal scales (top),
-/// and the tip error in µm against time (bottom).
+/// and the tip error against time in the unit its size reads best in (bottom).
 fn plot_arm(pts: &[TrackPoint]) -> Result<String, String> {
-    let (w, h) = (800u32, 1000u32);
+    let (w, h) = (800u32, 1100u32);
     let xy = |v: &nalgebra::Vector3<f64>| (v.x * 1e3, v.y * 1e3);
     let all: Vec<(f64, f64)> = pts.iter().flat_map(|(_, a, b)| [xy(a), xy(b)]).collect();
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
@@ -168,39 +168,56 @@ fn plot_arm(pts: &[TrackPoint]) -> Result<String, String> {
     let span = (x1 - x0).max(y1 - y0).max(1.0) * 1.1;
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let t1 = pts.last().map_or(1.0, |p| p.0).max(1e-9);
-    let err: Vec<(f64, f64)> = pts.iter().map(|(t, a, b)| (*t, (a - b).norm() * 1e6)).collect();
-    let e1 = err.iter().map(|e| e.1).fold(0.0f64, f64::max).max(1e-3) * 1.1;
+    let worst = pts.iter().map(|(_, a, b)| (a - b).norm()).fold(0.0f64, f64::max);
+    let (unit, per_m) = length_unit(worst);
+    let err: Vec<(f64, f64)> = pts.iter().map(|(t, a, b)| (*t, (a - b).norm() * per_m)).collect();
+    let e1 = (worst * per_m).max(1e-3) * 1.1;
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let (top, bottom) = root.split_vertically(800);
+        let (top, bottom) = root.split_vertically(820);
         let mut chart = ChartBuilder::on(&top)
-            .margin(30)
+            .caption("tip path from above: target (grey), tip (blue)", ("sans-serif", 16))
+            .margin(20)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
             .build_cartesian_2d(cx - span / 2.0..cx + span / 2.0, cy - span / 2.0..cy + span / 2.0)
             .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("x (mm)").y_desc("y (mm)").draw().map_err(|e| e.to_string())?;
         chart
             .draw_series(LineSeries::new(pts.iter().map(|p| xy(&p.1)), RGBColor(160, 160, 160).stroke_width(4)))
             .map_err(|e| e.to_string())?;
         chart
             .draw_series(LineSeries::new(pts.iter().map(|p| xy(&p.2)), BLUE.stroke_width(1)))
             .map_err(|e| e.to_string())?;
-        let mut chart =
-            ChartBuilder::on(&bottom).margin(30).build_cartesian_2d(0.0..t1, 0.0..e1).map_err(|e| e.to_string())?;
-        chart.draw_series(LineSeries::new([(0.0, 0.0), (t1, 0.0)], BLACK)).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&bottom)
+            .caption(format!("tip error, up to {:.3} {unit}", worst * per_m), ("sans-serif", 16))
+            .margin(20)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..t1, 0.0..e1)
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("t (s)").y_desc(format!("error ({unit})")).draw().map_err(|e| e.to_string())?;
         chart.draw_series(LineSeries::new(err, RED.stroke_width(2))).map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let legend = format!(
-        "<text x=\"24\" y=\"18\" font-family=\"sans-serif\" font-size=\"13\">from above: target (grey) and tip (blue), {span:.0} mm across</text>\n<text x=\"24\" y=\"818\" font-family=\"sans-serif\" font-size=\"13\">tip error (red, 0 to {e1:.2} µm) over 0 to {t1:.1} s</text>\n"
-    );
-    Ok(with_legend(buf, &legend))
+    Ok(buf)
+}
+
+/// The unit a length of this size reads best in, and how many of it make a metre.
+fn length_unit(worst: f64) -> (&'static str, f64) {
+    match worst {
+        w if w < 1e-3 => ("µm", 1e6),
+        w if w < 1.0 => ("mm", 1e3),
+        _ => ("m", 1.0),
+    }
 }
 
 /// Position along the pipe (top, mm) and rotation about its axis (bottom, deg) against
-/// time. Text is added as plain SVG (plotters has no font backend here).
+/// time.
 fn plot_spiral(rows: &[[f64; 3]]) -> Result<String, String> {
-    let (w, h) = (800u32, 600u32);
+    let (w, h) = (800u32, 640u32);
     let t1 = rows.last().map_or(1.0, |r| r[0]).max(1e-9);
     let span = |f: &dyn Fn(&[f64; 3]) -> f64| {
         let (lo, hi) = rows.iter().map(f).fold((0.0f64, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
@@ -217,29 +234,36 @@ fn plot_spiral(rows: &[[f64; 3]]) -> Result<String, String> {
         let root = SVGBackend::with_string(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (top, bottom) = root.split_vertically(h / 2);
-        for (area, (lo, hi), f, colour) in [
-            (&top, (x0, x1), (&|r: &[f64; 3]| r[1] * 1e3) as &dyn Fn(&[f64; 3]) -> f64, BLUE),
-            (&bottom, (r0, r1), &|r: &[f64; 3]| r[2].to_degrees(), RED),
+        for (area, (lo, hi), f, colour, title, ydesc) in [
+            (
+                &top,
+                (x0, x1),
+                (&|r: &[f64; 3]| r[1] * 1e3) as &dyn Fn(&[f64; 3]) -> f64,
+                BLUE,
+                "position along the pipe axis",
+                "x (mm)",
+            ),
+            (&bottom, (r0, r1), &|r: &[f64; 3]| r[2].to_degrees(), RED, "rotation about the pipe axis", "roll (deg)"),
         ] {
-            let mut chart =
-                ChartBuilder::on(area).margin(30).build_cartesian_2d(0.0..t1, lo..hi).map_err(|e| e.to_string())?;
-            chart.draw_series(LineSeries::new([(0.0, lo), (t1, lo)], BLACK)).map_err(|e| e.to_string())?;
-            chart.draw_series(LineSeries::new([(0.0, lo), (0.0, hi)], BLACK)).map_err(|e| e.to_string())?;
+            let mut chart = ChartBuilder::on(area)
+                .caption(title, ("sans-serif", 16))
+                .margin(20)
+                .x_label_area_size(40)
+                .y_label_area_size(70)
+                .build_cartesian_2d(0.0..t1, lo..hi)
+                .map_err(|e| e.to_string())?;
+            chart.configure_mesh().x_desc("t (s)").y_desc(ydesc).draw().map_err(|e| e.to_string())?;
             chart
                 .draw_series(LineSeries::new(rows.iter().map(|r| (r[0], f(r))), colour.stroke_width(2)))
                 .map_err(|e| e.to_string())?;
         }
         root.present().map_err(|e| e.to_string())?;
     }
-    let legend = format!(
-        "<text x=\"24\" y=\"18\" font-family=\"sans-serif\" font-size=\"13\">position along the pipe axis (blue, {x0:.1} to {x1:.1} mm) over 0 to {t1:.1} s</text>\n<text x=\"24\" y=\"318\" font-family=\"sans-serif\" font-size=\"13\">rotation about the axis (red, {r0:.1} to {r1:.1} deg)</text>\n"
-    );
-    Ok(with_legend(buf, &legend))
+    Ok(buf)
 }
 
-/// The COM path (blue) over the body once per period (grey), on a 0.1 m grid, equal
-/// scales. No text is drawn by plotters (it needs a font backend); a legend is added
-/// as plain SVG.
+/// The COM path (blue) over the body once per period (grey, the head a red dot), on a
+/// 0.1 m grid, equal scales, with labelled axes in metres.
 fn plot_planar(samples: &[State], snapshots: &[Vec<[f64; 2]>]) -> Result<String, String> {
     let pts = samples.iter().map(|s| [s.x, s.y]).chain(snapshots.iter().flatten().copied());
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
@@ -251,31 +275,26 @@ fn plot_planar(samples: &[State], snapshots: &[Vec<[f64; 2]>]) -> Result<String,
     }
     let span = (x1 - x0).max(y1 - y0).max(1e-3) * 1.1;
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let (w, h) = (800u32, 800u32);
+    let (w, h) = (800u32, 840u32);
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let mut chart = ChartBuilder::on(&root)
+            .caption("COM path (blue); body once per period (grey, red dot = head)", ("sans-serif", 16))
             .margin(20)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
             .build_cartesian_2d(cx - span / 2.0..cx + span / 2.0, cy - span / 2.0..cy + span / 2.0)
             .map_err(|e| e.to_string())?;
-        let step = 0.1;
-        let grid = RGBColor(230, 230, 230);
-        let mut g = ((cx - span / 2.0) / step).ceil() * step;
-        while g <= cx + span / 2.0 {
-            chart
-                .draw_series(LineSeries::new([(g, cy - span / 2.0), (g, cy + span / 2.0)], grid))
-                .map_err(|e| e.to_string())?;
-            g += step;
-        }
-        let mut g = ((cy - span / 2.0) / step).ceil() * step;
-        while g <= cy + span / 2.0 {
-            chart
-                .draw_series(LineSeries::new([(cx - span / 2.0, g), (cx + span / 2.0, g)], grid))
-                .map_err(|e| e.to_string())?;
-            g += step;
-        }
+        chart
+            .configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .light_line_style(RGBColor(240, 240, 240))
+            .bold_line_style(RGBColor(225, 225, 225))
+            .draw()
+            .map_err(|e| e.to_string())?;
         for body in snapshots {
             chart
                 .draw_series(LineSeries::new(
@@ -295,15 +314,5 @@ fn plot_planar(samples: &[State], snapshots: &[Vec<[f64; 2]>]) -> Result<String,
             .map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
-    let legend = "<text x=\"24\" y=\"16\" font-family=\"sans-serif\" font-size=\"13\">COM path (blue); body once per period (grey, red dot = head); grid 0.1 m</text>\n";
-    Ok(with_legend(buf, legend))
-}
-
-/// Adds `legend` (plain SVG text: plotters has no font backend here) inside the SVG.
-fn with_legend(mut buf: String, legend: &str) -> String {
-    match buf.rfind("</svg>") {
-        Some(i) => buf.insert_str(i, legend),
-        None => buf.push_str(legend),
-    }
-    buf
+    Ok(buf)
 }
