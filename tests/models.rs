@@ -443,3 +443,30 @@ fn model_json_holds_the_predictions() {
     }
     assert_eq!(design("designs/spiral6.toml").name, "spiral6");
 }
+
+/// The step tables the arm's firmware plays keep the tip on the path: their miss is
+/// small for arm2, grows with the step size (coarser pulleys or fewer microsteps), and
+/// shrinks towards the IK's own error as the steps get finer. The expected sizes are
+/// from the step length s = 2πr/(steps·microsteps) and the lever of the cables, not
+/// from a run of the program: a cable error e moves the tip by about (L_arm/d)·e.
+#[test]
+fn step_tables_follow_the_trajectory_within_their_quantisation() {
+    let miss = |sets: &[&str]| {
+        let (inst, codes) = load("designs/arm2.toml", sets);
+        let inst = inst.unwrap_or_else(|| panic!("{sets:?}: {codes:?}"));
+        let snakec_core::design::Body::Arm(a) = &inst.design.body else { unreachable!() };
+        let t = inst.cables.as_ref().expect("arm2 has tables");
+        let (m, _) = t.table_error(a).expect("a trajectory timeline").expect("statics");
+        (m, 2.0 * PI * a.pulley_radius / (a.steps_per_rev * a.microsteps) as f64)
+    };
+    let (fine, step) = miss(&[]);
+    // Half a step of cable error, levered by arm length / offset (220 mm / 10 mm).
+    let lever = 0.22 / 0.01;
+    assert!(fine < 1e-3, "arm2's tables miss by {fine}");
+    assert!(fine < 0.5 * step * lever + 2e-4, "{fine} vs step {step}");
+    let (coarse, coarse_step) = miss(&["arm.microsteps=1", r#"arm.trajectory.tolerance="100 mm""#]);
+    assert!(coarse > fine, "coarser steps miss more: {coarse} vs {fine}");
+    assert!(coarse < 0.5 * coarse_step * lever * 2.0, "{coarse} vs {coarse_step}");
+    let (finer, _) = miss(&["arm.microsteps=256"]);
+    assert!(finer <= fine + 1e-9, "finer steps miss no more: {finer} vs {fine}");
+}

@@ -86,6 +86,8 @@ codes! {
 "The inverse kinematics (eq 6.25-6.27) cannot keep the arm's tip on [arm.trajectory]:\nthe path leaves the arm's workspace, or its start cannot be reached. The message\ngives the largest miss. It is an error, not a warning, because the firmware plays the\nIK's cable lengths: the real arm would go somewhere else. Move the path inside the\nworkspace, or raise arm.trajectory.tolerance if the arm may stray that far.";
     TooThinToPrint = "E0027", "too-thin-to-print",
 "A wall, web or gap of a part that snakec meshes would be thinner than can be made.\n\nFDM walls need at least two extrusion widths (2 x 0.45 mm = 0.9 mm, Table 2.2):\na thinner wall prints with gaps and the chamber leaks. The same limit holds for the\nsilicone webs of cast parts, which tear when thinner, and a jetted snakeskin needs\n0.2 mm of base under and over each scale's anchor. The message names the wall and\nits thickness; thicken it, or make the part larger.";
+    StepTableOffPath = "E0028", "step-table-off-path",
+"The arm's firmware plays its stepper tables, whole steps at each table sample, not the\nIK's exact cable lengths. snakec turns every sample's steps back into cable lengths,\nfinds the pose they hold under the immersed-cable statics, and compares its tip with\nthe trajectory's target at that time. The message gives the largest miss. Finer\nsteps (more microsteps, a smaller pulley), more firmware samples, or a looser\narm.trajectory.tolerance bring it within bounds.";
     Internal = "E0999", "internal",
 "snakec met a state it did not expect. This is a bug in snakec, not in the design;\nplease report it with the design that caused it.";
 }

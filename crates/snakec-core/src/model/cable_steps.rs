@@ -21,7 +21,7 @@
 //! Steps: a pulley of radius r winds 2πr per revolution of steps_per_rev·microsteps
 //! steps; positive steps wind the cable in (shorten it).
 
-use super::arm::{bend_vector, ArmModel};
+use super::arm::{bend_vector, ArmModel, Tracking};
 use super::cable::{self, layout_angle};
 use crate::design::{Arm, Design, Trajectory};
 use std::f64::consts::TAU;
@@ -94,7 +94,10 @@ impl CableTimeline {
     /// The timeline the firmware plays: the IK trajectory when the design has one,
     /// else the pose cycle.
     pub fn of(d: &Design, arm: &Arm, model: Option<&ArmModel>, samples: usize) -> Option<CableTimeline> {
-        model.and_then(|m| Self::trajectory(arm, m, samples)).or_else(|| Self::pose_cycle(d, arm, samples))
+        model
+            .and_then(|m| m.tracking.as_ref())
+            .and_then(|t| Self::trajectory(arm, t, samples))
+            .or_else(|| Self::pose_cycle(d, arm, samples))
     }
 
     /// The IK's bends along `[arm.trajectory]`, resampled to `samples` points per
@@ -105,9 +108,8 @@ impl CableTimeline {
     /// the table adds a return: the bend vectors move linearly from the lap's end back to
     /// its start, no faster than the fastest bend rate of the lap (the tip leaves the
     /// circle meanwhile; `return_s` says for how long).
-    pub fn trajectory(arm: &Arm, model: &ArmModel, samples: usize) -> Option<CableTimeline> {
+    pub fn trajectory(arm: &Arm, track: &Tracking, samples: usize) -> Option<CableTimeline> {
         let tr = arm.trajectory.as_ref()?;
-        let track = model.tracking.as_ref()?;
         let n = track.samples.len();
         if n < 2 || samples == 0 {
             return None;
@@ -220,6 +222,49 @@ impl CableTimeline {
             path_s: d.waveform.period,
             return_s: 0.0,
         })
+    }
+
+    /// How far the tip strays from `[arm.trajectory]` when the arm plays the step
+    /// tables themselves: every sample's whole steps, turned back into cable lengths,
+    /// then into a pose by the inverse statics ([`cable::section_pose`]) and into a tip
+    /// by the forward kinematics, against the path's target at that time. Samples of
+    /// the return segment (which leaves the path by design) are not compared. Returns
+    /// the largest miss and its time, or `None` for a timeline that does not follow a
+    /// trajectory.
+    pub fn table_error(&self, arm: &Arm) -> Option<Result<(f64, f64), cable::StaticsError>> {
+        let tr = arm.trajectory.as_ref().filter(|_| self.model == "statics" && self.path_s > 0.0)?;
+        let there_and_back = matches!(tr, Trajectory::Line { .. });
+        let p = super::arm::params(arm);
+        let kin = super::arm::Kin::of(arm);
+        let steps = self.steps();
+        let n = self.bends.len();
+        let (mut worst, mut at) = (0.0f64, 0.0);
+        for (s, sample) in self.bends.iter().enumerate() {
+            let mut t = s as f64 * self.period / n as f64;
+            if there_and_back && t > self.path_s {
+                t = self.period - t;
+            }
+            if t > self.path_s + 1e-12 {
+                continue;
+            }
+            let mut q = Vec::with_capacity(2 * arm.sections);
+            for k in 0..arm.sections {
+                let c: Vec<f64> =
+                    (0..arm.cables).map(|i| steps[k * arm.cables + i][s] as f64 / self.steps_per_m).collect();
+                let (phi, g) = sample[k];
+                let guess = [phi * g.cos(), phi * g.sin()];
+                let v = match cable::section_pose(&p, &c, Some(guess), std::f64::consts::PI * 0.99) {
+                    Ok((v, _)) => v,
+                    Err(e) => return Some(Err(e)),
+                };
+                q.extend([v[1].atan2(v[0]), v[0].hypot(v[1]) / kin.length]);
+            }
+            let miss = (kin.tip(&q) - super::arm::target(tr, t).0).norm();
+            if miss > worst {
+                (worst, at) = (miss, t);
+            }
+        }
+        Some(Ok((worst, at)))
     }
 
     /// Step position of each cable at each sample (positive = wound in).

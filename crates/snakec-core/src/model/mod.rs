@@ -60,13 +60,18 @@ pub struct Instance {
     pub printability: Vec<crate::dims::printability::Problem>,
 }
 
+/// Table samples per period: `firmware.samples`, else [`DEFAULT_SAMPLES`].
+pub fn table_samples(design: &Design) -> usize {
+    design.firmware.as_ref().map_or(DEFAULT_SAMPLES, |f| f.samples).max(2)
+}
+
 /// Builds the model instances of a design that passed every check
 /// ([`crate::design::checks`]): nothing here can fail or report.
 pub fn instantiate(design: Design) -> Instance {
     let airpaths = airpath::compile(&design);
     let routing = airpath::routing(&design, airpaths.as_ref());
     let drive = waveform::Drive::of(&design);
-    let samples = design.firmware.as_ref().map_or(DEFAULT_SAMPLES, |f| f.samples).max(2);
+    let samples = table_samples(&design);
     let max = design.firmware.as_ref().and_then(|f| f.max_pressure).unwrap_or(f64::INFINITY);
     let tables = drive.as_ref().map(|dr| dr.tables(samples, max));
     let spiral = match &design.body {

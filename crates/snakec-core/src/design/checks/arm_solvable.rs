@@ -7,6 +7,7 @@
 use crate::design::{Body, Design, Trajectory};
 use crate::diag::{Code, Diagnostic};
 use crate::model::arm::{self, cable_lengths, Kin, MAX_BEND};
+use crate::model::cable_steps::CableTimeline;
 
 pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
     let Body::Arm(a) = &d.body else { return };
@@ -57,5 +58,36 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                 ))
                 .hint("or, if the arm may stray that far, raise arm.trajectory.tolerance"),
         );
+        return;
+    }
+    // The firmware plays whole steps, not the IK's lengths: the tables themselves
+    // must keep the tip on the path (E0028).
+    if d.firmware.is_none() || tracking.statics_failure.is_some() {
+        return;
+    }
+    let Some(table) = CableTimeline::trajectory(a, &tracking, crate::model::table_samples(d)) else { return };
+    match table.table_error(a) {
+        Some(Ok((miss, t))) if miss > a.tolerance => out.push(
+            Diagnostic::error(
+                Code::StepTableOffPath,
+                format!(
+                    "the firmware's step tables miss the trajectory by up to {:.2} mm (at t = {t:.2} s), more than its tolerance of {:.2} mm",
+                    miss * 1e3,
+                    a.tolerance * 1e3
+                ),
+            )
+            .at(
+                d.span("arm.trajectory.tolerance"),
+                if d.given("arm.trajectory.tolerance") { "this tolerance" } else { "its tolerance, 1 mm by default" },
+            )
+            .also(d.span("arm.pulley_radius"), "one step of cable is 2π·r/(steps_per_rev·microsteps)")
+            .hint("use finer steps (more microsteps or a smaller pulley), more firmware.samples, or a looser tolerance"),
+        ),
+        Some(Err(e)) => out.push(
+            Diagnostic::error(Code::NoStaticSolution, format!("the firmware's step tables: {e}"))
+                .at(d.span("arm.trajectory"), "this trajectory")
+                .hint("move the trajectory closer to the arm's straight pose"),
+        ),
+        _ => {}
     }
 }
