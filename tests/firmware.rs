@@ -140,7 +140,11 @@ struct Firmware {
 /// sketch), links it against the core, and returns the ELF with the model instance.
 fn compile_design(design: &str) -> (PathBuf, snakec_core::model::Instance) {
     let path = root().join("designs").join(format!("{design}.toml"));
-    let out = build(&path, &format!("fw-{design}"));
+    // A folder per call: tests of one design run in parallel, and each compiles its
+    // objects beside its own build.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let out = build(&path, &format!("fw-{design}-{n}"));
     let dir = out.join("firmware").join(design);
     for f in [format!("{design}.ino"), "waveform.h".into(), "config.h".into()] {
         assert!(dir.join(&f).is_file(), "missing firmware/{design}/{f}");
@@ -270,6 +274,13 @@ impl Run {
 }
 
 fn simulate(fw: &Firmware, ms: f64, cmds: &[(f64, &str)], fault: Option<(f64, usize, u32)>) -> Run {
+    let raw: Vec<(f64, Vec<u8>)> = cmds.iter().map(|(t, c)| (*t, c.as_bytes().to_vec())).collect();
+    simulate_raw(fw, ms, &raw, fault)
+}
+
+/// [`simulate`] with commands as raw bytes (any but NUL), each followed by '\n'.
+fn simulate_raw(fw: &Firmware, ms: f64, cmds: &[(f64, Vec<u8>)], fault: Option<(f64, usize, u32)>) -> Run {
+    use std::os::unix::ffi::OsStringExt;
     let (duty, _, _) = symbol(&fw.elf, "g_duty").expect("g_duty symbol");
     let (busy, _, _) = symbol(&fw.elf, "g_busy_max_us").expect("g_busy_max_us symbol");
     let adc: Vec<String> = (0..fw.channels).map(|c| c.to_string()).collect();
@@ -285,8 +296,11 @@ fn simulate(fw: &Firmware, ms: f64, cmds: &[(f64, &str)], fault: Option<(f64, us
             "--tau-ms",
             &TAU_MS.to_string(),
         ]);
-    for (t, text) in cmds {
-        c.args(["--cmd", &format!("{t}:{text}")]);
+    for (t, bytes) in cmds {
+        assert!(!bytes.contains(&0), "a command line cannot carry NUL through argv");
+        let mut arg = format!("{t}:").into_bytes();
+        arg.extend_from_slice(bytes);
+        c.arg("--cmd").arg(std::ffi::OsString::from_vec(arg));
     }
     if let Some((t, ch, mv)) = fault {
         c.args(["--fault", &format!("{t}:{ch}:{mv}")]);
@@ -474,6 +488,111 @@ fn snake6_steers_right_from_rest_and_answers_commands() {
         n += 1;
     }
     assert!(n >= 55, "{n} lines");
+}
+
+/// Whether a line is a command of the Serial protocol (docs/serial.md) for a planar
+/// robot: the test's own reading of the protocol, independent of the firmware.
+fn is_planar_command(line: &[u8]) -> bool {
+    if line.len() > 31 || line.iter().any(|&c| !(0x20..=0x7e).contains(&c)) {
+        return false;
+    }
+    let text = String::from_utf8_lossy(line).to_ascii_lowercase();
+    let mut words = text.split(' ').filter(|w| !w.is_empty());
+    let (Some(word), rest) = (words.next(), words.collect::<Vec<_>>()) else { return false };
+    match word {
+        "f" | "forward" | "b" | "backward" | "s" | "stop" | "?" => rest.is_empty(),
+        "l" | "left" | "r" | "right" => {
+            let number = |w: &str| w.parse::<f64>().is_ok() || w.trim_end_matches("kpa").parse::<f64>().is_ok();
+            match rest.as_slice() {
+                [n] => number(n),
+                [n, u] => n.parse::<f64>().is_ok() && *u == "kpa",
+                _ => false,
+            }
+        }
+        _ => false,
+    }
+}
+
+/// Issue 14: a noisy cable cannot start the robot. 10,000 random bytes typed while it
+/// is stopped open no valve, reset nothing, hang nothing, and `?` still answers. The
+/// old parser acted on a line's first letter, so noise holding an `f` started the wave.
+#[test]
+fn snake6_ignores_line_noise_while_stopped() {
+    if !toolchain() {
+        return;
+    }
+    let fw = firmware("snake6");
+    // Bursts of 40 bytes, 5 ms apart, so that the UART's receive queue never overflows
+    // (an overflow would drop bytes the oracle below has seen).
+    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut bursts: Vec<(f64, Vec<u8>)> = (0..250)
+        .map(|i| {
+            let b = (0..40)
+                .map(|_| {
+                    x ^= x << 13;
+                    x ^= x >> 7;
+                    x ^= x << 17;
+                    (x % 255 + 1) as u8
+                })
+                .collect();
+            (10.0 + 5.0 * i as f64, b)
+        })
+        .collect();
+    let stream: Vec<u8> = bursts.iter().flat_map(|(_, b)| b.iter().copied().chain([b'\n'])).collect();
+    let lines: Vec<&[u8]> = stream.split(|&c| c == b'\n' || c == b'\r').collect();
+    assert!(lines.iter().all(|l| !is_planar_command(l)), "this seed's noise holds a real command");
+    assert_eq!(stream.len() - 250, 10_000);
+    bursts.push((1300.0, b"?".to_vec()));
+    let r = simulate_raw(&fw, 1400.0, &bursts, None);
+    assert!(r.event("first_duty_nonzero").is_none(), "a valve opened: {:#?}", r.events);
+    let banners = r.lines.iter().filter(|(_, l)| l.starts_with("# snakec firmware")).count();
+    assert_eq!(banners, 1, "the board reset");
+    let (t, _) = r.line_at("# snake6 mode=0 fault=0").expect("`?` answers after the noise");
+    assert!(t > 1300e3, "the status reply comes after the noise");
+    assert!(r.lines.iter().any(|(_, l)| l.starts_with("ERR ")), "noise is refused out loud");
+    assert!(!r.lines.iter().any(|(_, l)| l.starts_with("OK ")), "no noise line was taken as a command");
+}
+
+/// A line is a whole command or nothing: trailing junk, a bad number, a wrong unit, an
+/// overlong line and a non-printable byte are refused with ERR and change nothing;
+/// the exact words, with either case and an optional kPa, are taken.
+#[test]
+fn snake6_takes_whole_commands_only() {
+    if !toolchain() {
+        return;
+    }
+    let fw = firmware("snake6");
+    let long = "l 2".to_string() + &" ".repeat(40);
+    let cmds: Vec<(f64, Vec<u8>)> = [
+        (10.0, b"f junk".to_vec()),
+        (20.0, b"l abc".to_vec()),
+        (30.0, b"l 5 psi".to_vec()),
+        (40.0, b"forwardx".to_vec()),
+        (50.0, long.into_bytes()),
+        (60.0, b"s\x07".to_vec()),
+        (70.0, b"?".to_vec()),
+        (80.0, b"L 20 kPa".to_vec()),
+        (90.0, b"right 7.5kpa".to_vec()),
+        (100.0, b"  FORWARD  ".to_vec()),
+    ]
+    .into_iter()
+    .collect();
+    let r = simulate_raw(&fw, 400.0, &cmds, None);
+    let errs: Vec<&str> = r.lines.iter().filter(|(_, l)| l.starts_with("ERR ")).map(|(_, l)| l.as_str()).collect();
+    assert_eq!(errs.len(), 6, "{:#?}", r.lines);
+    assert!(
+        errs[0].contains("unexpected text") && errs[1].contains("bias must be") && errs[2].contains("bias must be")
+    );
+    assert!(
+        errs[3].contains("unknown command") && errs[4].contains("longer than") && errs[5].contains("non-printable")
+    );
+    // Nothing moved before the real commands.
+    assert!(r.line_at("# snake6 mode=0 fault=0").is_some(), "stopped after the refused lines");
+    assert!(r.line_at("OK bias 20.00 kPa on channel 1").is_some(), "{:#?}", r.lines);
+    assert!(r.line_at("OK bias 7.50 kPa on channel 3").is_some(), "{:#?}", r.lines);
+    assert!(r.line_at("OK forward").is_some(), "{:#?}", r.lines);
+    let opened = r.event("first_duty_nonzero").expect("forward opens valves");
+    assert!(opened / 1e3 >= 100.0, "a valve opened before `FORWARD` was sent at 100 ms: {opened} µs");
 }
 
 #[test]

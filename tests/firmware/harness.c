@@ -29,7 +29,7 @@
 #include <stdint.h>
 
 #define MAXCH 16
-#define MAXCMD 32
+#define MAXCMD 1024
 
 static avr_t *avr;
 
@@ -145,7 +145,7 @@ int main(int argc, char **argv) {
     const double decay = 1.0 - exp(-dt_us / (tau_ms * 1000.0));
     avr_cycle_count_t limit = (avr_cycle_count_t)(max_ms * 16000.0);
     avr_cycle_count_t next = 0;
-    int state = cpu_Running, injected = 0, zero_seen = 0, relit = 0;
+    int state = cpu_Running, injected = 0, zero_seen = 0, relit = 0, opened = 0;
     int next_cmd = 0;
     while (state != cpu_Done && state != cpu_Crashed && avr->cycle < limit) {
         if (avr->cycle >= next) {
@@ -168,6 +168,11 @@ int main(int argc, char **argv) {
                 int mv = (int)lround(5000.0 * (0.8 * p[ch] / fs_kpa + 0.1));
                 if (injected && ch == fault_ch) mv = fault_mv;
                 avr_raise_irq(avr_io_getirq(avr, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + adc[ch]), mv);
+            }
+            if (!all_zero && !opened) {
+                /* The first valve to open at all: a robot told nothing must show none. */
+                opened = 1;
+                printf("E %.0f first_duty_nonzero\n", now_us());
             }
             if (injected && all_zero && !zero_seen) {
                 zero_seen = 1;

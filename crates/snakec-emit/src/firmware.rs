@@ -14,6 +14,8 @@ use snakec_core::model::Instance;
 const SKETCH: &str = include_str!("../../../templates/firmware/sketch.ino.j2");
 const WAVEFORM_H: &str = include_str!("../../../templates/firmware/waveform.h.j2");
 const CONFIG_H: &str = include_str!("../../../templates/firmware/config.h.j2");
+/// The Serial protocol's line reader and word parser, included by both sketches.
+const PROTOCOL: &str = include_str!("../../../templates/firmware/protocol.inc.j2");
 
 /// Table values per line of waveform.h.
 const PER_LINE: usize = 16;
@@ -150,6 +152,8 @@ pub(super) fn render(name: &str, templates: [&str; 3], ctx: &minijinja::Value, o
     if let Ok(syntax) = minijinja::syntax::SyntaxConfig::builder().keep_trailing_newline(true).build() {
         env.set_syntax(syntax);
     }
+    // A fixed template covered by the tests; a failure shows in the rendered sketch.
+    let _ = env.add_template("protocol.inc", PROTOCOL);
     let files = [format!("{name}.ino"), "waveform.h".into(), "config.h".into()];
     for (file, src) in files.iter().zip(templates) {
         // The templates are fixed at build time and covered by tests; a failure here is

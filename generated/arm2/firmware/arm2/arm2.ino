@@ -6,15 +6,18 @@
 // the PROGMEM table of waveform.h and steps toward it, at most MAX_STEPS_PER_TICK
 // steps per tick.
 //
-// Serial (115200 baud, one command per line):
+// Serial (115200 baud, one command per line; the protocol is docs/serial.md):
 //   f | forward     play the cycle forward from where it is
 //   b | backward    play the cycle backward from where it is
 //   s | stop        hold every cable where it is
 //   h | home        return every cable to the straight arm, then hold
 //   ?               status
-// Replies start with "OK", "ERR" or "#". Telemetry lines are CSV only:
+// A line is a whole command or nothing: junk after a word, a non-printable byte or an
+// overlong line is refused with ERR and changes nothing. Replies start with "OK",
+// "ERR" or "#". Telemetry lines are CSV only:
 //   t_ms,target_0..target_{n-1},pos_0..pos_{n-1}   (steps from the straight arm)
 #include <Arduino.h>
+#include <stdlib.h>
 #include <avr/pgmspace.h>
 #include "config.h"
 #include "waveform.h"
@@ -30,8 +33,6 @@ static uint32_t tick;   // loop ticks since reset
 static uint32_t phase;  // position in the cycle, in ticks
 static uint32_t next_us;
 static int32_t target[CABLES];
-static char cmd[32];
-static uint8_t cmd_len;
 
 static uint32_t tick_ms(uint32_t t) {
   return (uint32_t)((uint64_t)t * LOOP_PERIOD_US / 1000ULL);
@@ -116,39 +117,114 @@ static void reply(const __FlashStringHelper *what) {
   Serial.println(tick_ms(tick));
 }
 
-static void command(char *s) {
-  while (*s == ' ') s++;
-  char c = *s;
-  if (c == 0) return;
-  tel.drain();
-  if (c >= 'A' && c <= 'Z') c += 'a' - 'A';
-  switch (c) {
-    case 'f': mode = MODE_FORWARD; reply(F("forward")); break;
-    case 'b': mode = MODE_BACKWARD; reply(F("backward")); break;
-    case 's': mode = MODE_STOP; reply(F("stop")); break;
-    case 'h': mode = MODE_HOME; reply(F("home")); break;
-    case '?':
-      Serial.print(F("# " ROBOT_NAME " mode="));
-      Serial.print(mode);
-      Serial.print(F(" busy_max_us="));
-      Serial.print(g_busy_max_us);
-      Serial.print(F(" telemetry_dropped="));
-      Serial.println(tel_dropped);
-      break;
-    default: Serial.println(F("ERR unknown command; use f, b, s, h or ?"));
-  }
+// --- The Serial protocol (docs/serial.md): a line is a whole command or nothing. ---
+// Bytes collect in `line` until '\n' or '\r'. A line longer than the buffer, or one
+// holding a byte outside printable ASCII, is dropped whole with an ERR reply: it never
+// reaches the parser, so line noise cannot be cut into a command. The parser accepts
+// only exact words (either case) and fully parsed numbers; anything else is rejected
+// with ERR and changes nothing.
+#define LINE_MAX_CHARS 31
+static char line[LINE_MAX_CHARS + 1];
+static uint8_t line_len;
+static bool line_overflow, line_binary;
+
+static char lower(char c) { return (c >= 'A' && c <= 'Z') ? c + ('a' - 'A') : c; }
+
+// Whether the n characters at w are exactly the lower-case word x, ignoring case.
+static bool word_eq(const char *w, uint8_t n, const char *x) {
+  uint8_t i = 0;
+  while (i < n && x[i] && lower(w[i]) == x[i]) i++;
+  return i == n && x[i] == 0;
 }
 
+// Whether the word is the short or the long form of a command.
+static bool word_is(const char *w, uint8_t n, const char *a, const char *b) {
+  return word_eq(w, n, a) || word_eq(w, n, b);
+}
+
+// "<number>" or "<number> kPa" (either case), and nothing else; false otherwise.
+// (The arm's commands take no number.)
+static __attribute__((unused)) bool parse_kpa(const char *s, float *out) {
+  char *end;
+  double v = strtod(s, &end);
+  if (end == s || v != v || v > 1e6 || v < -1e6) return false;
+  while (*end == ' ') end++;
+  if (*end) {
+    uint8_t n = 0;
+    while (end[n] && end[n] != ' ') n++;
+    if (!word_eq(end, n, "kpa")) return false;
+    end += n;
+    while (*end == ' ') end++;
+    if (*end) return false;
+  }
+  *out = (float)v;
+  return true;
+}
+
+static void command(const char *w, uint8_t n, const char *arg);
+
+// Reads what has arrived; a complete line goes to command() as its first word (w, n)
+// and the rest (arg, leading spaces skipped, "" when there is none).
 static void read_serial() {
   while (Serial.available()) {
-    char c = Serial.read();
+    int c = Serial.read();
     if (c == '\n' || c == '\r') {
-      cmd[cmd_len] = 0;
-      if (cmd_len) command(cmd);
-      cmd_len = 0;
-    } else if (cmd_len < sizeof(cmd) - 1) {
-      cmd[cmd_len++] = c;
+      if (line_overflow) {
+        Serial.println(F("ERR line longer than " "31" " characters; dropped"));
+      } else if (line_binary) {
+        Serial.println(F("ERR line holds a non-printable byte; dropped"));
+      } else if (line_len) {
+        line[line_len] = 0;
+        const char *w = line;
+        while (*w == ' ') w++;
+        uint8_t n = 0;
+        while (w[n] && w[n] != ' ') n++;
+        const char *arg = w + n;
+        while (*arg == ' ') arg++;
+        if (n) command(w, n, arg);
+      }
+      line_len = 0;
+      line_overflow = line_binary = false;
+    } else if (c < 0x20 || c > 0x7e) {
+      line_binary = true;
+    } else if (line_len < LINE_MAX_CHARS) {
+      line[line_len++] = (char)c;
+    } else {
+      line_overflow = true;
     }
+  }
+}
+// --- end of the Serial protocol ---
+
+
+static void command(const char *w, uint8_t n, const char *arg) {
+  tel.drain();
+  bool bare = *arg == 0;
+  bool status = n == 1 && *w == '?';
+  if (!bare && (word_is(w, n, "f", "forward") || word_is(w, n, "b", "backward") || word_is(w, n, "s", "stop") ||
+                word_is(w, n, "h", "home") || status)) {
+    Serial.println(F("ERR unexpected text after the command; nothing done"));
+  } else if (word_is(w, n, "f", "forward")) {
+    mode = MODE_FORWARD;
+    reply(F("forward"));
+  } else if (word_is(w, n, "b", "backward")) {
+    mode = MODE_BACKWARD;
+    reply(F("backward"));
+  } else if (word_is(w, n, "s", "stop")) {
+    mode = MODE_STOP;
+    reply(F("stop"));
+  } else if (word_is(w, n, "h", "home")) {
+    mode = MODE_HOME;
+    reply(F("home"));
+  } else if (status) {
+    Serial.print(F("# " ROBOT_NAME " mode="));
+    Serial.print(mode);
+    Serial.print(F(" busy_max_us="));
+    Serial.print(g_busy_max_us);
+    Serial.print(F(" telemetry_dropped="));
+    Serial.println(tel_dropped);
+  } else {
+    Serial.println(F("ERR unknown command; use f, b, s, h or ?"));
   }
 }
 

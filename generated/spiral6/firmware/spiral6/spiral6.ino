@@ -6,7 +6,7 @@
 // the valve MOSFETs with PWM. A sensor reading outside its valid band turns every valve
 // off (venting) and latches a FAULT until the board is reset.
 //
-// Serial (115200 baud, one command per line):
+// Serial (115200 baud, one command per line; the protocol is docs/serial.md):
 //   f | forward          play the design's wave
 //   b | backward         play the wave running the other way
 //   l | left  <kPa>      steering bias on the left path (path 2), 0 to go straight
@@ -14,8 +14,10 @@
 //   s | stop             all setpoints 0, valves off now
 //   ?                    status
 // While the robot moves, direction and bias change at the next period boundary, the
-// bias ramping over one period from its old to its new value (eq 4.9). Replies start
-// with "OK", "ERR", "FAULT" or "#". Telemetry lines are CSV only:
+// bias ramping over one period from its old to its new value (eq 4.9). A line is a
+// whole command or nothing: junk after a word, a bad number, a non-printable byte or
+// an overlong line is refused with ERR and changes nothing. Replies start with "OK",
+// "ERR", "FAULT" or "#". Telemetry lines are CSV only:
 //   t_ms,set_0..set_{n-1},meas_0..meas_{n-1},pwm_0..pwm_{n-1}   (kPa, kPa, duty 0-255)
 #include <Arduino.h>
 #include <stdlib.h>
@@ -48,8 +50,6 @@ static uint32_t next_us;
 static float bias_pre[CHANNELS], bias_now[CHANNELS], bias_next[CHANNELS];
 static float integ[CHANNELS], prev_meas[CHANNELS];
 static float set_kpa[CHANNELS], meas_kpa[CHANNELS];
-static char cmd[32];
-static uint8_t cmd_len;
 
 static float counts_to_kpa(float c) {
   return (c / ADC_COUNTS - 0.1f) / 0.8f * SENSOR_FULL_SCALE_KPA;
@@ -218,53 +218,128 @@ static void steer(int8_t ch, int8_t other, float kpa) {
   Serial.println(tick_ms(effective_tick()));
 }
 
-static void command(char *s) {
-  while (*s == ' ') s++;
-  char c = *s;
-  if (c == 0) return;
+// --- The Serial protocol (docs/serial.md): a line is a whole command or nothing. ---
+// Bytes collect in `line` until '\n' or '\r'. A line longer than the buffer, or one
+// holding a byte outside printable ASCII, is dropped whole with an ERR reply: it never
+// reaches the parser, so line noise cannot be cut into a command. The parser accepts
+// only exact words (either case) and fully parsed numbers; anything else is rejected
+// with ERR and changes nothing.
+#define LINE_MAX_CHARS 31
+static char line[LINE_MAX_CHARS + 1];
+static uint8_t line_len;
+static bool line_overflow, line_binary;
+
+static char lower(char c) { return (c >= 'A' && c <= 'Z') ? c + ('a' - 'A') : c; }
+
+// Whether the n characters at w are exactly the lower-case word x, ignoring case.
+static bool word_eq(const char *w, uint8_t n, const char *x) {
+  uint8_t i = 0;
+  while (i < n && x[i] && lower(w[i]) == x[i]) i++;
+  return i == n && x[i] == 0;
+}
+
+// Whether the word is the short or the long form of a command.
+static bool word_is(const char *w, uint8_t n, const char *a, const char *b) {
+  return word_eq(w, n, a) || word_eq(w, n, b);
+}
+
+// "<number>" or "<number> kPa" (either case), and nothing else; false otherwise.
+// (The arm's commands take no number.)
+static __attribute__((unused)) bool parse_kpa(const char *s, float *out) {
+  char *end;
+  double v = strtod(s, &end);
+  if (end == s || v != v || v > 1e6 || v < -1e6) return false;
+  while (*end == ' ') end++;
+  if (*end) {
+    uint8_t n = 0;
+    while (end[n] && end[n] != ' ') n++;
+    if (!word_eq(end, n, "kpa")) return false;
+    end += n;
+    while (*end == ' ') end++;
+    if (*end) return false;
+  }
+  *out = (float)v;
+  return true;
+}
+
+static void command(const char *w, uint8_t n, const char *arg);
+
+// Reads what has arrived; a complete line goes to command() as its first word (w, n)
+// and the rest (arg, leading spaces skipped, "" when there is none).
+static void read_serial() {
+  while (Serial.available()) {
+    int c = Serial.read();
+    if (c == '\n' || c == '\r') {
+      if (line_overflow) {
+        Serial.println(F("ERR line longer than " "31" " characters; dropped"));
+      } else if (line_binary) {
+        Serial.println(F("ERR line holds a non-printable byte; dropped"));
+      } else if (line_len) {
+        line[line_len] = 0;
+        const char *w = line;
+        while (*w == ' ') w++;
+        uint8_t n = 0;
+        while (w[n] && w[n] != ' ') n++;
+        const char *arg = w + n;
+        while (*arg == ' ') arg++;
+        if (n) command(w, n, arg);
+      }
+      line_len = 0;
+      line_overflow = line_binary = false;
+    } else if (c < 0x20 || c > 0x7e) {
+      line_binary = true;
+    } else if (line_len < LINE_MAX_CHARS) {
+      line[line_len++] = (char)c;
+    } else {
+      line_overflow = true;
+    }
+  }
+}
+// --- end of the Serial protocol ---
+
+
+static void command(const char *w, uint8_t n, const char *arg) {
   tel.drain();
-  if (c >= 'A' && c <= 'Z') c += 'a' - 'A';
-  char *arg = s;
-  while (*arg && *arg != ' ') arg++;
-  if (g_fault && c != '?') {
+  bool bare = *arg == 0;
+  bool status = n == 1 && *w == '?';
+  if (g_fault && !status) {
     Serial.println(F("FAULT latched: all valves off; reset the board"));
     return;
   }
-  switch (c) {
-    case 'f': go(MODE_FORWARD); reply_at(F("forward")); break;
-    case 'b': go(MODE_BACKWARD); reply_at(F("backward")); break;
-    case 'l': steer(STEER_LEFT_CH, STEER_RIGHT_CH, *arg ? atof(arg) : -1.0f); break;
-    case 'r': steer(STEER_RIGHT_CH, STEER_LEFT_CH, *arg ? atof(arg) : -1.0f); break;
-    case 's':
-      mode = next_mode = MODE_STOP;
-      valves_off();
-      Serial.print(F("OK stop at t_ms="));
-      Serial.println(tick_ms(tick));
-      break;
-    case '?':
-      Serial.print(F("# " ROBOT_NAME " mode="));
-      Serial.print(mode);
-      Serial.print(F(" fault="));
-      Serial.print(g_fault);
-      Serial.print(F(" busy_max_us="));
-      Serial.print(g_busy_max_us);
-      Serial.print(F(" telemetry_dropped="));
-      Serial.println(tel_dropped);
-      break;
-    default: Serial.println(F("ERR unknown command; use f, b, l <kPa>, r <kPa>, s or ?"));
-  }
-}
-
-static void read_serial() {
-  while (Serial.available()) {
-    char c = Serial.read();
-    if (c == '\n' || c == '\r') {
-      cmd[cmd_len] = 0;
-      if (cmd_len) command(cmd);
-      cmd_len = 0;
-    } else if (cmd_len < sizeof(cmd) - 1) {
-      cmd[cmd_len++] = c;
+  float kpa;
+  if (word_is(w, n, "f", "forward") && bare) {
+    go(MODE_FORWARD);
+    reply_at(F("forward"));
+  } else if (word_is(w, n, "b", "backward") && bare) {
+    go(MODE_BACKWARD);
+    reply_at(F("backward"));
+  } else if (word_is(w, n, "l", "left") || word_is(w, n, "r", "right")) {
+    bool left = lower(*w) == 'l';
+    if (!parse_kpa(arg, &kpa)) {
+      Serial.println(F("ERR bias must be a number of kPa >= 0, e.g. l 20 or l 20 kPa"));
+    } else if (left) {
+      steer(STEER_LEFT_CH, STEER_RIGHT_CH, kpa);
+    } else {
+      steer(STEER_RIGHT_CH, STEER_LEFT_CH, kpa);
     }
+  } else if (word_is(w, n, "s", "stop") && bare) {
+    mode = next_mode = MODE_STOP;
+    valves_off();
+    Serial.print(F("OK stop at t_ms="));
+    Serial.println(tick_ms(tick));
+  } else if (status && bare) {
+    Serial.print(F("# " ROBOT_NAME " mode="));
+    Serial.print(mode);
+    Serial.print(F(" fault="));
+    Serial.print(g_fault);
+    Serial.print(F(" busy_max_us="));
+    Serial.print(g_busy_max_us);
+    Serial.print(F(" telemetry_dropped="));
+    Serial.println(tel_dropped);
+  } else if (word_is(w, n, "f", "forward") || word_is(w, n, "b", "backward") || word_is(w, n, "s", "stop") || status) {
+    Serial.println(F("ERR unexpected text after the command; nothing done"));
+  } else {
+    Serial.println(F("ERR unknown command; use f, b, l <kPa>, r <kPa>, s or ?"));
   }
 }
 
