@@ -6,7 +6,7 @@
 
 use super::{load_sources, print_diagnostics, usage_error, DesignOpts, Exit};
 use snakec_core::diag::{has_errors, render};
-use snakec_core::model::sweep::{self, Metric, Plan};
+use snakec_core::model::sweep::{self, Plan};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -94,25 +94,10 @@ pub fn run(a: SweepArgs) -> Exit {
             Err(e) => return usage_error(format!("--vary {e}")),
         }
     }
-    let mut metrics = Vec::new();
-    for name in &a.metric {
-        match Metric::parse(name) {
-            Some(m) if m.applies(&base) => metrics.push(m),
-            Some(_) => {
-                return usage_error(format!("--metric {name} does not apply to a {} design", base.family.as_str()))
-            }
-            None => {
-                let known: Vec<&str> = sweep::METRICS.iter().map(|m| m.1).collect();
-                return usage_error(format!("unknown --metric `{name}`; known metrics: {}", known.join(", ")));
-            }
-        }
-    }
-    if metrics.is_empty() {
-        metrics = sweep::default_metrics(&base);
-    }
-    if metrics.is_empty() {
-        return usage_error("this design has no sweep metrics; name one with --metric");
-    }
+    let metrics = match sweep::metrics_for(&a.metric, &base, "--metric") {
+        Ok(m) => m,
+        Err(e) => return usage_error(e),
+    };
     if a.plot.is_some() && !(1..=2).contains(&axes.len()) {
         return usage_error("--plot needs one or two --vary fields");
     }

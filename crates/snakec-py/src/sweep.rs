@@ -7,7 +7,7 @@ use crate::interrupt::interruptible;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::{PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
-use snakec_core::model::sweep::{self, Metric, Plan};
+use snakec_core::model::sweep::{self, Plan};
 
 #[pyclass(module = "snakec._native")]
 pub struct SweepPlan {
@@ -43,23 +43,7 @@ impl SweepPlan {
                 .iter()
                 .map(|v| sweep::parse_axis(v, base.family).map_err(|e| format!("vary: {e}")))
                 .collect::<Result<Vec<_>, _>>()?;
-            let mut ms = Vec::new();
-            for m in &metrics {
-                match Metric::parse(m) {
-                    Some(x) if x.applies(&base) => ms.push(x),
-                    Some(_) => return Err(format!("metric `{m}` does not apply to a {} design", base.family.as_str())),
-                    None => {
-                        let known: Vec<&str> = sweep::METRICS.iter().map(|m| m.1).collect();
-                        return Err(format!("unknown metric `{m}`; known metrics: {}", known.join(", ")));
-                    }
-                }
-            }
-            if ms.is_empty() {
-                ms = sweep::default_metrics(&base);
-            }
-            if ms.is_empty() {
-                return Err("this design has no default sweep metrics; name some with metrics=[...]".into());
-            }
+            let ms = sweep::metrics_for(&metrics, &base, "metric")?;
             let plan = Plan::new(s, f, o, base, axes, ms);
             if plan.checked_total().is_none() {
                 return Err(format!("the grid has more than {} points", sweep::MAX_POINTS));

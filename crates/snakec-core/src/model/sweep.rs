@@ -170,6 +170,30 @@ pub fn default_metrics(d: &Design) -> Vec<Metric> {
     }
 }
 
+/// The metrics named, each of which must apply to the design, or the family's defaults
+/// ([`default_metrics`]) when none are named. `what` names the option in the messages
+/// (`--metric` for the CLI).
+pub fn metrics_for(names: &[String], d: &Design, what: &str) -> Result<Vec<Metric>, String> {
+    let mut out = Vec::new();
+    for name in names {
+        match Metric::parse(name) {
+            Some(m) if m.applies(d) => out.push(m),
+            Some(_) => return Err(format!("{what} `{name}` does not apply to a {} design", d.family.as_str())),
+            None => {
+                let known: Vec<&str> = METRICS.iter().map(|m| m.1).collect();
+                return Err(format!("unknown {what} `{name}`; known metrics: {}", known.join(", ")));
+            }
+        }
+    }
+    if out.is_empty() {
+        out = default_metrics(d);
+    }
+    if out.is_empty() {
+        return Err(format!("this design has no default sweep metrics; name some with {what}"));
+    }
+    Ok(out)
+}
+
 /// A metric at a validated design; `None` where the model has no answer (e.g. the cable
 /// statics have no solution), which becomes an empty CSV cell.
 #[inline]
