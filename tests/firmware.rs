@@ -138,13 +138,25 @@ struct Firmware {
 
 /// Builds a design with snakec, compiles its firmware (warnings are errors in the
 /// sketch), links it against the core, and returns the ELF with the model instance.
-fn compile_design(design: &str) -> (PathBuf, snakec_core::model::Instance) {
+fn compile_design(design: &str, sets: &[&str]) -> (PathBuf, snakec_core::model::Instance) {
     let path = root().join("designs").join(format!("{design}.toml"));
     // A folder per call: tests of one design run in parallel, and each compiles its
     // objects beside its own build.
     static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
     let n = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-    let out = build(&path, &format!("fw-{design}-{n}"));
+    let out = if sets.is_empty() {
+        build(&path, &format!("fw-{design}-{n}"))
+    } else {
+        let out = common::scratch(&format!("fw-{design}-{n}"));
+        let mut c = common::snakec();
+        c.arg("build").arg(&path).arg("-o").arg(&out);
+        for s in sets {
+            c.args(["--set", s]);
+        }
+        let o = c.output().expect("run snakec");
+        assert!(o.status.success(), "build failed: {}", String::from_utf8_lossy(&o.stderr));
+        out
+    };
     let dir = out.join("firmware").join(design);
     for f in [format!("{design}.ino"), "waveform.h".into(), "config.h".into()] {
         assert!(dir.join(&f).is_file(), "missing firmware/{design}/{f}");
@@ -166,12 +178,18 @@ fn compile_design(design: &str) -> (PathBuf, snakec_core::model::Instance) {
 
     let mut sources = Sources::default();
     let id = sources.add(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
-    let (inst, diags) = snakec_core::check(&sources, id, &[]);
+    let o: Vec<_> = sets.iter().map(|s| sources.add("--set", s.to_string())).collect();
+    let (inst, diags) = snakec_core::check(&sources, id, &o);
     (elf, inst.unwrap_or_else(|| panic!("{design}: {diags:?}")))
 }
 
 fn firmware(design: &str) -> Firmware {
-    let (elf, inst) = compile_design(design);
+    firmware_with(design, &[])
+}
+
+/// The firmware of a design with `--set` overrides.
+fn firmware_with(design: &str, sets: &[&str]) -> Firmware {
+    let (elf, inst) = compile_design(design, sets);
     let fw = inst.design.firmware.clone().expect("firmware section");
     let drive = inst.drive.clone().expect("pressure drive");
     Firmware {
@@ -595,6 +613,37 @@ fn snake6_takes_whole_commands_only() {
     assert!(opened / 1e3 >= 100.0, "a valve opened before `FORWARD` was sent at 100 ms: {opened} µs");
 }
 
+/// The dead-man (`firmware.deadman`): a host that falls silent while the robot moves
+/// stops it, every valve off, within the timeout; a host that keeps talking (any line,
+/// here `?`) keeps it moving.
+#[test]
+fn snake6_dead_man_stops_a_robot_whose_host_fell_silent() {
+    if !toolchain() {
+        return;
+    }
+    let fw = firmware_with("snake6", &[r#"firmware.deadman="300 ms""#]);
+    let silent = simulate(&fw, 1000.0, &[(10.0, "f")], None);
+    let t_fwd = silent.ok_at("forward");
+    let (_, line) = silent.line_at("OK stop by the dead-man").expect("the dead-man stops the robot");
+    let t_stop: f64 = line.rsplit("t_ms=").next().unwrap().parse().unwrap();
+    // 300 ms after the last line (sent at 10 ms), within a tick or two.
+    assert!((t_stop - 310.0).abs() <= 5.0, "stopped at {t_stop} ms (forward at {t_fwd})");
+    assert!(line.contains("no line for 300 ms"), "{line}");
+    let tel = silent.telemetry(4);
+    assert!(tel.iter().any(|(t, v)| *t < t_stop && v[8..].iter().any(|&d| d > 0.0)), "it moved before");
+    for (t, v) in tel.iter().filter(|(t, _)| *t > t_stop + 5.0) {
+        assert!(v[8..].iter().all(|&d| d == 0.0), "t={t}: a valve is open after the dead-man: {v:?}");
+    }
+    // A host that answers every 100 ms keeps it going.
+    let talk: Vec<(f64, &str)> =
+        std::iter::once((10.0, "f")).chain((1..10).map(|k| (10.0 + 100.0 * k as f64, "?"))).collect();
+    let alive = simulate(&fw, 1000.0, &talk, None);
+    assert!(alive.line_at("OK stop").is_none(), "stopped although the host talks: {:#?}", alive.lines);
+    // Without the field there is no dead-man.
+    let plain = simulate(&firmware("snake6"), 1000.0, &[(10.0, "f")], None);
+    assert!(plain.line_at("OK stop").is_none());
+}
+
 #[test]
 fn spiral6_firmware_compiles_runs_and_is_safe() {
     if !toolchain() {
@@ -688,7 +737,7 @@ fn arm2_stepper_firmware_follows_its_step_tables() {
     if !toolchain() {
         return;
     }
-    let (elf, inst) = compile_design("arm2");
+    let (elf, inst) = compile_design("arm2", &[]);
     let Body::Arm(arm) = &inst.design.body else { panic!("arm") };
     let fwc = inst.design.firmware.clone().unwrap();
     let cables = arm.sections * arm.cables;

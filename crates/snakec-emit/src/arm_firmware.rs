@@ -65,6 +65,8 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         cables => cables,
         loop_rate_hz => c_float(1.0 / dt),
         loop_period_us => loop_period_us,
+        deadman_ticks => fw.deadman.map_or(0, |s| (s / dt).ceil() as u64),
+        deadman_ms => fw.deadman.map_or(0, |s| (s * 1e3).round() as u64),
         period_s => c_float(period_ticks as f64 * dt),
         period_ticks => period_ticks,
         samples => fw.samples,

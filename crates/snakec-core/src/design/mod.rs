@@ -369,6 +369,8 @@ pub struct Firmware {
     pub samples: usize,
     pub max_pressure: Option<f64>,
     pub baud: u32,
+    /// Longest silence on Serial while moving before the robot stops, s.
+    pub deadman: Option<f64>,
 }
 
 words! {

@@ -330,6 +330,12 @@ const FIRMWARE: &[Field] = &[
         "Highest setpoint the firmware may command; every setpoint is clamped to it. Required for pneumatic robots.",
     ),
     f("baud", Ty::Int { min: 300, max: 2_000_000 }, Def("115200"), "Serial baud rate."),
+    f(
+        "deadman",
+        PERIOD,
+        Opt,
+        "Dead-man timeout: while the robot moves, the longest it goes without a line on Serial before it stops (planar and spiral: valves off; arm: cables held). Absent: no dead-man. See docs/serial.md.",
+    ),
 ];
 
 const SIMULATION: &[Field] = &[

@@ -278,6 +278,7 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
             samples: f.int("samples"),
             max_pressure: f.opt_num("max_pressure"),
             baud: f.int("baud") as u32,
+            deadman: f.opt_num("deadman"),
         }
     });
     let sim = root.sub("simulation")?;

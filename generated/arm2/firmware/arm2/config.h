@@ -8,6 +8,8 @@
 
 // Fixed-rate loop (200.0 Hz).
 #define LOOP_PERIOD_US 5000UL
+// Dead-man: ticks without a Serial line while moving before the robot stops (0: off).
+#define DEADMAN_TICKS 0UL
 // Loop ticks per cycle (10.0 s) and table samples per cycle.
 #define PERIOD_TICKS 2000UL
 #define SAMPLES 100

@@ -8,6 +8,8 @@
 
 // Fixed-rate control loop (200.0 Hz): period in µs and in seconds.
 #define LOOP_PERIOD_US 5000UL
+// Dead-man: ticks without a Serial line while moving before the robot stops (0: off).
+#define DEADMAN_TICKS 0UL
 #define DT_S 0.005f
 // Loop ticks per waveform period (6.0 s) and table samples per period.
 #define PERIOD_TICKS 1200UL

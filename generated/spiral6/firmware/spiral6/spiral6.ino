@@ -228,6 +228,12 @@ static void steer(int8_t ch, int8_t other, float kpa) {
 static char line[LINE_MAX_CHARS + 1];
 static uint8_t line_len;
 static bool line_overflow, line_binary;
+static uint32_t last_line_tick;  // tick of the last line heard, for the dead-man
+
+// Whether the host has been silent for longer than the dead-man allows.
+static bool deadman_expired() {
+  return DEADMAN_TICKS && (uint32_t)(tick - last_line_tick) > DEADMAN_TICKS;
+}
 
 static char lower(char c) { return (c >= 'A' && c <= 'Z') ? c + ('a' - 'A') : c; }
 
@@ -270,6 +276,8 @@ static void read_serial() {
   while (Serial.available()) {
     int c = Serial.read();
     if (c == '\n' || c == '\r') {
+      // Any line, even a refused one, shows that the host is alive.
+      if (line_len || line_overflow || line_binary) last_line_tick = tick;
       if (line_overflow) {
         Serial.println(F("ERR line longer than " "31" " characters; dropped"));
       } else if (line_binary) {
@@ -410,6 +418,12 @@ void setup() {
 void loop() {
   tel.pump();
   read_serial();
+  if (mode != MODE_STOP && deadman_expired()) {
+    mode = next_mode = MODE_STOP;
+    valves_off();
+    Serial.print(F("OK stop by the dead-man: no line for " "0" " ms at t_ms="));
+    Serial.println(tick_ms(tick));
+  }
   if (fault_ch >= 0) report_fault();
   if ((int32_t)(micros() - next_us) < 0) return;
   next_us += LOOP_PERIOD_US;
