@@ -1018,3 +1018,43 @@ fn arm2_step_tables_are_the_ik_trajectory_with_immersed_cable_lengths() {
     let header = std::fs::read_to_string(out.join("firmware/arm2/waveform.h")).unwrap();
     assert!(header.contains("immersed-cable statics"), "the header names its source");
 }
+
+/// The arm's dead-man: told `f` and then nothing, arm2 with a 300 ms dead-man stops
+/// at 310 ms and its steppers hold from then on.
+#[test]
+fn arm2_dead_man_holds_the_cables_when_the_host_falls_silent() {
+    if !toolchain() {
+        return;
+    }
+    let (elf, inst) = compile_design("arm2", &[r#"firmware.deadman="300 ms""#]);
+    let fwc = inst.design.firmware.clone().unwrap();
+    let pins: Vec<String> = fwc
+        .step_pins
+        .iter()
+        .zip(&fwc.dir_pins)
+        .map(|(&s, &d)| {
+            let ((sp, sb), (dp, db)) = (mega_port_bit(s), mega_port_bit(d));
+            format!("{sp}{sb}:{dp}{db}")
+        })
+        .collect();
+    let out = run(Command::new(harness()).arg(&elf).args(["--ms", "1200", "--step", &pins.join(","), "--cmd", "10:f"]));
+    let mut stop = None;
+    let mut counted: Vec<(f64, Vec<i64>)> = Vec::new();
+    for l in out.lines() {
+        let mut it = l.splitn(3, ' ');
+        let (kind, us, rest) =
+            (it.next().unwrap_or(""), it.next().unwrap_or("0").parse::<f64>().unwrap_or(0.0), it.next().unwrap_or(""));
+        if kind == "U" && rest.starts_with("OK stop by the dead-man") {
+            stop = Some(rest.rsplit("t_ms=").next().unwrap().parse::<f64>().unwrap());
+        }
+        if kind == "E" && rest.starts_with("counted ") {
+            counted.push((us / 1e3, rest[8..].split(',').map(|x| x.parse().unwrap()).collect()));
+        }
+    }
+    let t_stop = stop.expect("the dead-man stops the arm");
+    assert!((t_stop - 310.0).abs() <= 10.0, "stopped at {t_stop} ms");
+    let before: Vec<&Vec<i64>> = counted.iter().filter(|(t, _)| *t < t_stop).map(|(_, c)| c).collect();
+    assert!(before.windows(2).any(|w| w[0] != w[1]), "the cables moved before the stop");
+    let after: Vec<&Vec<i64>> = counted.iter().filter(|(t, _)| *t > t_stop + 20.0).map(|(_, c)| c).collect();
+    assert!(after.len() > 50 && after.windows(2).all(|w| w[0] == w[1]), "the cables move after the dead-man");
+}

@@ -280,7 +280,9 @@ void loop() {
   tel.pump();
   read_serial();
   if (mode != MODE_STOP && deadman_expired()) {
+    // Hold every cable where it is now, not where the table was taking it.
     mode = MODE_STOP;
+    for (uint8_t c = 0; c < CABLES; c++) target[c] = g_pos[c];
     Serial.print(F("OK stop by the dead-man: no line for " "0" " ms at t_ms="));
     Serial.println(tick_ms(tick));
   }
