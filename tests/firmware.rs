@@ -718,6 +718,20 @@ fn spiral6_firmware_compiles_runs_and_is_safe() {
 }
 
 /// Port letter and bit of a Mega 2560 digital pin (variants/mega/pins_arduino.h).
+/// The harness's `--step` list: each stepper's STEP and DIR port bits, `A0:A1,...`.
+fn step_pins(fwc: &snakec_core::design::Firmware) -> String {
+    let pins: Vec<String> = fwc
+        .step_pins
+        .iter()
+        .zip(&fwc.dir_pins)
+        .map(|(&s, &d)| {
+            let ((sp, sb), (dp, db)) = (mega_port_bit(s), mega_port_bit(d));
+            format!("{sp}{sb}:{dp}{db}")
+        })
+        .collect();
+    pins.join(",")
+}
+
 fn mega_port_bit(pin: u8) -> (char, u8) {
     match pin {
         22..=29 => ('A', pin - 22),
@@ -769,20 +783,11 @@ fn arm2_stepper_firmware_follows_its_step_tables() {
         a + (b - a) * rem as f64 / period_ticks as f64
     };
 
-    let pins: Vec<String> = fwc
-        .step_pins
-        .iter()
-        .zip(&fwc.dir_pins)
-        .map(|(&s, &d)| {
-            let ((sp, sb), (dp, db)) = (mega_port_bit(s), mega_port_bit(d));
-            format!("{sp}{sb}:{dp}{db}")
-        })
-        .collect();
     let (busy_addr, _, _) = symbol(&elf, "g_busy_max_us").expect("g_busy_max_us");
     // Forward from rest, backward, stop, home.
     let out = run(Command::new(harness())
         .arg(&elf)
-        .args(["--ms", "4000", "--step", &pins.join(","), "--busy-addr", &format!("{busy_addr:x}")])
+        .args(["--ms", "4000", "--step", &step_pins(&fwc), "--busy-addr", &format!("{busy_addr:x}")])
         .args(["--cmd", "10:f", "--cmd", "2010:b", "--cmd", "2510:s", "--cmd", "2700:h"]));
     let mut r = Run::default();
     let mut counted: Vec<(f64, Vec<i64>)> = Vec::new();
@@ -1028,16 +1033,8 @@ fn arm2_dead_man_holds_the_cables_when_the_host_falls_silent() {
     }
     let (elf, inst) = compile_design("arm2", &[r#"firmware.deadman="300 ms""#]);
     let fwc = inst.design.firmware.clone().unwrap();
-    let pins: Vec<String> = fwc
-        .step_pins
-        .iter()
-        .zip(&fwc.dir_pins)
-        .map(|(&s, &d)| {
-            let ((sp, sb), (dp, db)) = (mega_port_bit(s), mega_port_bit(d));
-            format!("{sp}{sb}:{dp}{db}")
-        })
-        .collect();
-    let out = run(Command::new(harness()).arg(&elf).args(["--ms", "1200", "--step", &pins.join(","), "--cmd", "10:f"]));
+    let out =
+        run(Command::new(harness()).arg(&elf).args(["--ms", "1200", "--step", &step_pins(&fwc), "--cmd", "10:f"]));
     let mut stop = None;
     let mut counted: Vec<(f64, Vec<i64>)> = Vec::new();
     for l in out.lines() {

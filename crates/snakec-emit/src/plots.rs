@@ -303,6 +303,15 @@ impl Scale {
         t.clamp(0.0, 1.0)
     }
 
+    /// The value at position 0..1 of the scale (the inverse of [`Self::unit`]).
+    fn value_at(&self, u: f64) -> f64 {
+        if self.log {
+            self.lo * (self.hi / self.lo).powf(u)
+        } else {
+            self.lo + (self.hi - self.lo) * u
+        }
+    }
+
     fn color(&self, v: f64) -> RGBColor {
         if !v.is_finite() {
             return RGBColor(230, 230, 230);
@@ -380,58 +389,46 @@ pub fn sweep_svg(plan: &Plan, data: &[f64]) -> String {
                 }
             }
         }
-        // The colour bar: the quantity and its unit, with its own axis.
-        let (lo, hi) = (scale.lo, scale.hi);
+        // The colour bar: the quantity and its unit, on its own axis.
         let label = if scale.log { format!("{title}, log scale") } else { title.clone() };
-        let steps = 100;
         if scale.log {
-            if let Ok(mut cb) = ChartBuilder::on(&bar)
-                .margin_top(40)
-                .margin_bottom(60)
-                .margin_right(10)
-                .y_label_area_size(85)
-                .build_cartesian_2d(0.0..1.0, (lo..hi).log_scale())
-            {
-                let _ = cb
-                    .configure_mesh()
-                    .disable_mesh()
-                    .disable_x_axis()
-                    .y_desc(label.as_str())
-                    .y_label_style(("sans-serif", 13))
-                    .axis_desc_style(("sans-serif", 14))
-                    .draw();
-                let _ = cb.draw_series((0..steps).map(|k| {
-                    let (v0, v1) = (
-                        lo * (hi / lo).powf(k as f64 / steps as f64),
-                        lo * (hi / lo).powf((k + 1) as f64 / steps as f64),
-                    );
-                    Rectangle::new([(0.0, v0), (1.0, v1)], scale.color(0.5 * (v0 + v1)).filled())
-                }));
-            }
-        } else if let Ok(mut cb) = ChartBuilder::on(&bar)
-            .margin_top(40)
-            .margin_bottom(60)
-            .margin_right(10)
-            .y_label_area_size(85)
-            .build_cartesian_2d(0.0..1.0, lo..hi)
-        {
-            let _ = cb
-                .configure_mesh()
-                .disable_mesh()
-                .disable_x_axis()
-                .y_desc(label.as_str())
-                .y_label_style(("sans-serif", 13))
-                .axis_desc_style(("sans-serif", 14))
-                .draw();
-            let _ = cb.draw_series((0..steps).map(|k| {
-                let (v0, v1) =
-                    (lo + (hi - lo) * k as f64 / steps as f64, lo + (hi - lo) * (k + 1) as f64 / steps as f64);
-                Rectangle::new([(0.0, v0), (1.0, v1)], scale.color(0.5 * (v0 + v1)).filled())
-            }));
+            colour_bar(&bar, (scale.lo..scale.hi).log_scale(), &label, &scale);
+        } else {
+            colour_bar(&bar, scale.lo..scale.hi, &label, &scale);
         }
         let _ = root.present();
     }
     svg
+}
+
+/// A vertical colour bar of `scale` in `area`, on the value axis `y` (linear or log).
+fn colour_bar<Y>(area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>, y: Y, label: &str, scale: &Scale)
+where
+    Y: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
+    Y::CoordDescType: plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    let Ok(mut cb) = ChartBuilder::on(area)
+        .margin_top(40)
+        .margin_bottom(60)
+        .margin_right(10)
+        .y_label_area_size(85)
+        .build_cartesian_2d(0.0..1.0, y)
+    else {
+        return;
+    };
+    let _ = cb
+        .configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_desc(label)
+        .y_label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 14))
+        .draw();
+    let steps = 100;
+    let _ = cb.draw_series((0..steps).map(|k| {
+        let (v0, v1) = (scale.value_at(k as f64 / steps as f64), scale.value_at((k + 1) as f64 / steps as f64));
+        Rectangle::new([(0.0, v0), (1.0, v1)], scale.color(0.5 * (v0 + v1)).filled())
+    }));
 }
 
 /// One varied field: a line per metric, x in the user's unit, the legend under the
