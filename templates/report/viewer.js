@@ -6,7 +6,6 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { RoomEnvironment } from 'three/addons/environments/RoomEnvironment.js';
 
 const BACKGROUND = 0xf4f5f7;
 const GRID_CELL = 0.01; // metres: 1 cm cells, the scale of the robots' segments
@@ -128,12 +127,8 @@ async function start() {
     renderer.domElement.style.display = 'block';
     container.appendChild(renderer.domElement);
 
+    // No environment map: PMREM generation costs seconds to tens of seconds in software WebGL (SwiftShader).
     const scene = new THREE.Scene();
-    // A neutral room environment so that metallic PBR materials are not black; the glb's materials are kept.
-    const pmrem = new THREE.PMREMGenerator(renderer);
-    scene.environment = pmrem.fromScene(new RoomEnvironment(), 0.04).texture;
-    scene.environmentIntensity = 0.6;
-    pmrem.dispose();
 
     const model = gltf.scene;
     scene.add(model);
@@ -146,8 +141,8 @@ async function start() {
     controls.enableDamping = true;
     const { radius } = frameCamera(camera, controls, box);
 
-    scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 1.5));
-    const sun = new THREE.DirectionalLight(0xffffff, 2.0);
+    scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 1.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.8);
     sun.position.copy(controls.target).add(new THREE.Vector3(1, 2, 1.5).multiplyScalar(radius * 4));
     sun.target.position.copy(controls.target);
     scene.add(sun, sun.target);
@@ -191,10 +186,11 @@ async function start() {
       renderer.setSize(width(), height());
     }).observe(container);
 
-    const clock = new THREE.Clock();
+    const timer = new THREE.Timer();
     let sinceCaption = Infinity;
-    const frame = () => {
-      const dt = Math.min(clock.getDelta(), 0.1); // a hidden tab must not jump the animation
+    const frame = (timestamp) => {
+      timer.update(timestamp);
+      const dt = Math.min(timer.getDelta(), 0.1); // a hidden tab must not jump the animation
       if (state.playing) mixer.update(dt);
       state.time = action ? action.time : 0;
       sinceCaption += dt;
