@@ -99,6 +99,17 @@ if [ -x "$VENV/bin/python" ] && [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$want_
     venv_ok=1
 fi
 
+# --- Node.js and Chromium: Debian packages (tests/browser/) --------------------
+# The report's 3D viewer is checked in headless Chromium, and the glTF files with the
+# Khronos glTF-Validator, both from Node.js scripts. A fresh machine has node and npm
+# preinstalled (Node 20); Debian's own nodejs (18) is only the fallback when they are not.
+REQUIRED_DEBS+=(chromium)
+if ! command -v node >/dev/null 2>&1; then
+    REQUIRED_DEBS+=(nodejs npm)
+elif ! command -v npm >/dev/null 2>&1; then
+    REQUIRED_DEBS+=(npm)
+fi
+
 # --- Debian packages ---------------------------------------------------------
 mapfile -t missing < <(missing_debs "${REQUIRED_DEBS[@]}")
 mapfile -t missing_opt < <(missing_debs "${OPTIONAL_DEBS[@]}")
@@ -145,6 +156,29 @@ else
     log "venv ready in $((SECONDS - t0)) s"
 fi
 
+# --- npm packages (node_modules/) for tests/browser/ and the viewer bundle -----
+# `npm ci` installs exactly package-lock.json's versions; it runs only when node_modules/
+# is missing or was installed from another lock file (its hash is kept in a stamp).
+NPM_STAMP="$ROOT/node_modules/.snakec-lock.stamp"
+npm_want="$(sha256sum "$ROOT/package-lock.json" | cut -d' ' -f1)"
+case "$(node --version 2>/dev/null)" in
+    v1[0-9].*) warn "Node.js $(node --version) found; playwright-core in package.json needs Node 20 or later" ;;
+esac
+if [ -d "$ROOT/node_modules" ] && [ -f "$NPM_STAMP" ] && [ "$(cat "$NPM_STAMP")" = "$npm_want" ]; then
+    log "node_modules up to date"
+else
+    t0=$SECONDS
+    log "npm ci (package-lock.json) …"
+    NPM_LOG="${TMPDIR:-/tmp}/snakec-npm-ci.log"
+    if ! (cd "$ROOT" && npm ci --no-audit --no-fund) >"$NPM_LOG" 2>&1; then
+        tail -n 30 "$NPM_LOG" >&2
+        echo "setup: ERROR: npm ci failed (full log: $NPM_LOG)" >&2
+        exit 1
+    fi
+    printf '%s\n' "$npm_want" >"$NPM_STAMP"
+    log "node_modules ready in $((SECONDS - t0)) s"
+fi
+
 # --- The snakec wheel ---------------------------------------------------------
 # Built from the current source every run (cargo makes it incremental) and installed
 # over the previous one, so that the Python tests never see a stale package.
@@ -183,6 +217,11 @@ check "venv imports (mujoco, pybullet, trimesh, manifold3d, numpy, yourdfpy)" \
     "$VENV/bin/python" -c 'import mujoco, pybullet, trimesh, manifold3d, numpy, yourdfpy'
 check "venv imports (snakec, gymnasium, pyarrow, polars, ray, pytest, hypothesis)" \
     "$VENV/bin/python" -c 'import snakec, snakec.envs, gymnasium, pyarrow, polars, ray, pytest, hypothesis'
+# Node.js, Chromium and the npm packages of tests/browser/.
+check "node --version"     node --version
+check "/usr/bin/chromium --version" /usr/bin/chromium --version
+check "node_modules/gltf-validator" test -f "$ROOT/node_modules/gltf-validator/package.json"
+check "node_modules/playwright-core" test -f "$ROOT/node_modules/playwright-core/package.json"
 command -v openscad >/dev/null 2>&1 || warn "openscad not available (benchmark only)"
 
 if [ "${#failed[@]}" -gt 0 ]; then
