@@ -90,7 +90,7 @@ fn main() {
     println!("mesh stage (median of 5 runs; parts meshed, STL bytes, summaries and previews):");
     for d in ["snake6", "spiral6", "arm2"] {
         let inst = instance(d);
-        let (t_mesh, (parts, _, _)) = time(5, || meshes::parts(&inst));
+        let (t_mesh, snakec_emit::meshes::Parts { printed: parts, .. }) = time(5, || meshes::parts(&inst));
         let tris: usize = parts.iter().map(|p| p.mesh.triangles.len()).sum();
         let (t_emit, arts) = time(5, || {
             let mut v = Vec::new();

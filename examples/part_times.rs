@@ -34,7 +34,7 @@ fn main() {
         }
         Body::Arm(_) => {}
     }
-    let (parts, _, _) = snakec_emit::meshes::parts(&inst);
+    let snakec_emit::meshes::Parts { printed: parts, .. } = snakec_emit::meshes::parts(&inst);
     let t0 = Instant::now();
     for p in &parts {
         let _ = snakec_emit::mesh_preview::svg(&p.name, &p.mesh);

@@ -149,7 +149,7 @@ fn probe_windows(inst: &Instance) {
     let Body::Planar(p) = &inst.design.body else { panic!() };
     let Some(AirPathMap::Planar(map)) = &inst.airpaths else { panic!("no map") };
     let g = ModuleGeometry::from_design(p);
-    let (parts, _, _) = snakec_emit::meshes::parts(inst);
+    let snakec_emit::meshes::Parts { printed: parts, .. } = snakec_emit::meshes::parts(inst);
     let ls = g.length / g.segments as f64;
     assert_eq!(parts.iter().filter(|q| q.name.starts_with("module-")).count(), map.routing.len().min(p.modules));
     for (k, row) in map.routing.iter().enumerate().take(p.modules) {
@@ -208,7 +208,7 @@ fn every_scale_shape_and_arrangement_meshes_soundly() {
         for arr in ["RA", "CA", "OA"] {
             let sets = [format!("skin.shape=\"{shape}\""), format!("skin.arrangement=\"{arr}\"")];
             let inst = instance_with("snake6", &[sets[0].as_str(), sets[1].as_str()]);
-            let (parts, _, scales) = snakec_emit::meshes::parts(&inst);
+            let snakec_emit::meshes::Parts { printed: parts, scales, .. } = snakec_emit::meshes::parts(&inst);
             let n = scales.unwrap();
             assert!(n >= 100, "{shape} {arr}: only {n} scales");
             for q in parts.iter().filter(|q| q.name.starts_with("skin-")) {
@@ -657,7 +657,7 @@ fn designs_near_the_examples_mesh_soundly_or_leave_parts_out() {
             if !problems.is_empty() {
                 spoiled += 1;
             }
-            let (parts, _, scales) = snakec_emit::meshes::parts(&inst);
+            let snakec_emit::meshes::Parts { printed: parts, scales, .. } = snakec_emit::meshes::parts(&inst);
             let groups: Vec<_> = problems.iter().map(|p| p.group).collect();
             use snakec_core::dims::printability::Group;
             for q in &parts {

@@ -11,6 +11,7 @@ pub mod airpaths_svg;
 pub mod arm_firmware;
 pub mod controls;
 pub mod firmware;
+pub mod gltf;
 pub mod manifest;
 pub mod mesh_preview;
 pub mod meshes;
@@ -55,14 +56,21 @@ const EMITTERS: &[Emitter] = &[
     urdf::emit,
     controls::emit,
     plots::emit,
-    meshes::emit,
 ];
+
+/// The artifact kinds made from the robot's parts, which are meshed once for all.
+type PartsEmitter = fn(&Instance, &meshes::Parts, &mut Vec<Artifact>);
+const PARTS_EMITTERS: &[PartsEmitter] = &[meshes::emit, gltf::emit];
 
 /// Emits every artifact of an instance, then the manifest over them.
 pub fn emit_all(inst: &Instance, design_source: &str) -> Vec<Artifact> {
     let mut out = Vec::new();
     for e in EMITTERS {
         e(inst, &mut out);
+    }
+    let parts = meshes::parts(inst);
+    for e in PARTS_EMITTERS {
+        e(inst, &parts, &mut out);
     }
     out.sort_by(|a, b| a.path.cmp(&b.path));
     let manifest = manifest::build(inst, design_source, &out);

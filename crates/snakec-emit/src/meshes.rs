@@ -19,13 +19,35 @@ use snakec_geometry::molds::{ArmGeometry, ChamberGeometry};
 use snakec_geometry::prelude::*;
 use snakec_geometry::scales::SkinGeometry;
 use snakec_geometry::{stl, Mesh};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// One part to print, and how many the whole robot needs.
 pub struct Part {
     pub name: String,
     pub what: String,
     pub count: usize,
+    /// The STL's mesh, on the print bed.
     pub mesh: Mesh,
+    /// Where each copy sits in the assembled robot; empty for tooling (molds).
+    pub placements: Vec<Placement>,
+}
+
+/// Where one copy of a part sits in the assembled robot in its straight pose: the
+/// backbone's arc length at the part frame's origin, m, and the rigid map from the
+/// STL's coordinates (mm, on the bed) to the backbone frame there (mm; x along the
+/// backbone from the tail or base, y to the left, z up, the axis at y = z = 0).
+#[derive(Clone, Debug)]
+pub struct Placement {
+    pub s: f64,
+    pub to_backbone: Isometry3<f64>,
+}
+
+/// The rigid map that takes a bed mesh back to where `design_to_backbone` places
+/// the part's design frame, given the print rotation applied before `on_bed`.
+fn placed(s: f64, lift: f64, print_rotation: UnitQuaternion<f64>, design_to_backbone: Isometry3<f64>) -> Placement {
+    let unbed = Isometry3::from_parts(Translation3::new(0.0, 0.0, -lift), UnitQuaternion::identity());
+    let unrotate = Isometry3::from_parts(Translation3::identity(), print_rotation.inverse());
+    Placement { s, to_backbone: design_to_backbone * unrotate * unbed }
 }
 
 /// Something cast in the molds, and how many the whole robot needs.
@@ -46,7 +68,7 @@ struct PartsEntry<'a> {
 }
 
 #[derive(Serialize)]
-struct Parts<'a> {
+struct PartsJson<'a> {
     units: &'static str,
     printed: Vec<PartsEntry<'a>>,
     cast: &'a [Cast],
@@ -56,16 +78,28 @@ struct Parts<'a> {
     scales: Option<usize>,
 }
 
-/// Moves a part onto the print bed (lowest point at z = 0).
-fn on_bed(s: &Solid) -> Mesh {
+/// Moves a part onto the print bed (lowest point at z = 0), and says by how much it
+/// was lifted.
+fn on_bed(s: &Solid) -> (Mesh, f64) {
     let mut m = s.mesh();
     let (lo, _) = m.bbox();
     if lo[2].is_finite() && lo[2] != 0.0 {
         for v in &mut m.vertices {
             v[2] -= lo[2];
         }
+        return (m, -lo[2]);
     }
-    m
+    (m, 0.0)
+}
+
+/// A rotation by degrees about x, then y, then z, as `Solid::rotate` turns a part.
+fn rotation(x: f64, y: f64, z: f64) -> UnitQuaternion<f64> {
+    let r = |axis: Vector3<f64>, deg: f64| UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), deg.to_radians());
+    r(Vector3::z(), z) * r(Vector3::y(), y) * r(Vector3::x(), x)
+}
+
+fn iso(t: [f64; 3], r: UnitQuaternion<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::new(t[0], t[1], t[2]), r)
 }
 
 /// Every part of a design, and what is cast from the molds.
@@ -75,7 +109,14 @@ fn on_bed(s: &Solid) -> Mesh {
 /// robot at a time keeps the bytes the same however many compiles run.
 static MESHING: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
+/// Every part of a design, what is cast from the molds, and the number of scales.
+pub struct Parts {
+    pub printed: Vec<Part>,
+    pub cast: Vec<Cast>,
+    pub scales: Option<usize>,
+}
+
+pub fn parts(inst: &Instance) -> Parts {
     let _one_at_a_time = MESHING.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     let d: &Design = &inst.design;
     let mut parts = Vec::new();
@@ -84,26 +125,38 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
     // Parts that cannot be made are left out; the design check has said why.
     let spoiled: Vec<Group> = inst.printability.iter().map(|p| p.group).collect();
     let ok = |g: Group| !spoiled.contains(&g);
-    let part =
-        |name: &str, what: String, count: usize, s: &Solid| Part { name: name.into(), what, count, mesh: on_bed(s) };
+    let part = |name: &str, what: String, count: usize, s: &Solid, print: UnitQuaternion<f64>, places: &[(f64, Isometry3<f64>)]| {
+        let (mesh, lift) = on_bed(s);
+        let placements = places.iter().map(|&(at, to)| placed(at, lift, print, to)).collect();
+        Part { name: name.into(), what, count, mesh, placements }
+    };
+    let upright = UnitQuaternion::identity();
     match &d.body {
         Body::Planar(p) => {
             let g = ModuleGeometry::from_design(p);
+            // A module's frame has its belly at z = 0; the backbone runs through its middle.
+            let centred = iso([0.0, 0.0, -g.height / 2.0], upright);
+            let module_s = |m: usize| m as f64 * (p.module_length + p.link_length);
             if let Some(rows) = inst.routing.clone().filter(|_| ok(Group::Modules)) {
                 for (k, row) in rows.iter().enumerate().take(p.modules) {
-                    let count = (0..p.modules).filter(|m| m % rows.len() == k).count();
+                    let places: Vec<_> =
+                        (0..p.modules).filter(|m| m % rows.len() == k).map(|m| (module_s(m), centred)).collect();
                     let name = format!("module-{}", ordinal(k + 1));
                     let what =
                         format!("{} module body, chambers 1..{} fed by paths {:?}", ordinal(k + 1), row.len(), row);
-                    parts.push(part(&name, what, count, &g.body(row)));
+                    parts.push(part(&name, what, places.len(), &g.body(row), upright, &places));
                 }
             }
             if ok(Group::Modules) {
+                // Its pins point back into the head module's distal sockets.
+                let at_head = iso([g.length + g.boss_length, 0.0, -g.height / 2.0], rotation(0.0, 0.0, 180.0));
                 parts.push(part(
                     "endcap-head",
                     "head endcap: plugs the air paths at the head module's far end".into(),
                     1,
                     &g.head_endcap(),
+                    rotation(0.0, -90.0, 0.0),
+                    &[(module_s(p.modules - 1), at_head)],
                 ));
             }
             if let Some(skin) = d.skin.as_ref().filter(|_| ok(Group::Skin)) {
@@ -111,8 +164,11 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
                 let solid = s.scales();
                 let n = s.placements().len();
                 scales = Some(n);
-                parts.push(part("skin-base", "soft snakeskin base with anchor pockets".into(), 1, &s.base(&solid)));
-                parts.push(part("skin-scales", format!("{n} rigid scales with anchors"), 1, &solid));
+                // Under the belly, scales towards the floor.
+                let under = [(0.0, iso([0.0, 0.0, -g.height / 2.0], rotation(180.0, 0.0, 0.0)))];
+                let base = s.base(&solid);
+                parts.push(part("skin-base", "soft snakeskin base with anchor pockets".into(), 1, &base, upright, &under));
+                parts.push(part("skin-scales", format!("{n} rigid scales with anchors"), 1, &solid, upright, &under));
             }
         }
         Body::Spiral(sp) if ok(Group::SpiralMolds) => {
@@ -122,9 +178,13 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
                 ("mold-chamber", g.chamber_mold(), "chamber mold (Fig 5.3A)"),
                 ("mold-encapsulation", g.encapsulation_mold(), "encapsulation mold (Fig 5.3C)"),
             ] {
-                parts.push(part(&format!("{mold}-a"), format!("{what}, half A with keys"), 1, &m.half_a));
-                parts.push(part(&format!("{mold}-b"), format!("{what}, half B with key sockets"), 1, &m.half_b));
-                parts.push(part(&format!("{mold}-core"), format!("{what}, core"), 1, &m.core));
+                for (half, solid, which) in [
+                    ("a", &m.half_a, "half A with keys"),
+                    ("b", &m.half_b, "half B with key sockets"),
+                    ("core", &m.core, "core"),
+                ] {
+                    parts.push(part(&format!("{mold}-{half}"), format!("{what}, {which}"), 1, solid, upright, &[]));
+                }
             }
             let mat = d.material.name.clone();
             casts.push(Cast {
@@ -148,31 +208,38 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
         }
         Body::Arm(a) if ok(Group::ArmParts) => {
             let g = ArmGeometry::from_design(a);
-            parts.push(part("mold-section-sole", "section mold: sole plate".into(), 1, &g.sole_plate()));
-            parts.push(part("mold-section-wall", "section mold: 120° enclosure wall".into(), 3, &g.wall_piece()));
-            parts.push(part(
-                "mold-section-rod-cavity",
-                "section mold: rod for a fluid cavity".into(),
-                a.cables,
-                &g.rod(g.cavity),
-            ));
-            parts.push(part(
-                "mold-section-rod-cable",
-                "section mold: rod for a cable guide".into(),
-                a.cables,
-                &g.rod(g.guide),
-            ));
+            let mold = |name: &str, what: &str, count: usize, s: &Solid| part(name, what.into(), count, s, upright, &[]);
+            parts.push(mold("mold-section-sole", "section mold: sole plate", 1, &g.sole_plate()));
+            parts.push(mold("mold-section-wall", "section mold: 120° enclosure wall", 3, &g.wall_piece()));
+            parts.push(mold("mold-section-rod-cavity", "section mold: rod for a fluid cavity", a.cables, &g.rod(g.cavity)));
+            parts.push(mold("mold-section-rod-cable", "section mold: rod for a cable guide", a.cables, &g.rod(g.guide)));
+            // The section frame has z along the backbone from the soft body's base face and
+            // x where the cable angles start: the backbone's y.
+            let axes = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+                Vector3::y(),
+                Vector3::z(),
+                Vector3::x(),
+            ])));
+            let body_s = |i: usize| i as f64 * (a.section_length + 2.0 * a.endcap_thickness) + a.endcap_thickness;
+            let base: Vec<_> = (0..a.sections).map(|i| (body_s(i), iso([0.0; 3], axes))).collect();
+            // The tip endcap prints inner face up: turned over onto the body's far end.
+            let tip_turn = iso([0.0; 3], axes) * iso([0.0, 0.0, g.body_length], rotation(180.0, 0.0, 0.0));
+            let tip: Vec<_> = (0..a.sections).map(|i| (body_s(i), tip_turn)).collect();
             parts.push(part(
                 "endcap-base",
                 "rigid endcap, base side of a section".into(),
                 a.sections,
                 &g.endcap_base(),
+                upright,
+                &base,
             ));
             parts.push(part(
                 "endcap-tip",
                 "rigid endcap, tip side, with pour hole and vents".into(),
                 a.sections,
                 &g.endcap_tip_print(),
+                upright,
+                &tip,
             ));
             casts.push(Cast {
                 what: "soft section body".into(),
@@ -183,13 +250,13 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
         }
         Body::Spiral(_) | Body::Arm(_) => {}
     }
-    (parts, casts, scales)
+    Parts { printed: parts, cast: casts, scales }
 }
 
-pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
-    let (parts, casts, scales) = parts(inst);
+pub fn emit(_: &Instance, all: &Parts, out: &mut Vec<Artifact>) {
+    let Parts { printed: parts, cast: casts, scales } = all;
     let mut entries = Vec::new();
-    for p in &parts {
+    for p in parts {
         let file = format!("meshes/{}.stl", p.name);
         let bytes = stl::to_stl(&p.mesh);
         out.push(Artifact::text(format!("meshes/{}.txt", p.name), stl::summary(&file, &p.mesh, &bytes)));
@@ -205,13 +272,13 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     if parts.is_empty() {
         return;
     }
-    let doc = Parts {
+    let doc = PartsJson {
         units: "mm",
         total_printed: entries.iter().map(|e| e.count).sum(),
         total_cast: casts.iter().map(|c| c.count).sum(),
         printed: entries,
-        cast: &casts,
-        scales,
+        cast: casts,
+        scales: *scales,
     };
     out.push(Artifact::text("meshes/parts.json", num::json(&doc)));
 }

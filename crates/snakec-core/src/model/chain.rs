@@ -201,7 +201,26 @@ impl Chain {
 
     /// The bends of every arc at time t (one period of the drive).
     pub fn bends_at(&self, t: f64) -> Vec<Bend> {
-        bends_at(&self.motion, t)
+        bends_at(&self.motion, t, false)
+    }
+
+    /// The bends at time t of the drive named by [`drives`](Self::drives): `reverse`
+    /// plays the wave that runs the other way, as the firmware's backward tables do.
+    pub fn bends_of(&self, t: f64, reverse: bool) -> Vec<Bend> {
+        bends_at(&self.motion, t, reverse)
+    }
+
+    /// The drives this chain plays, with whether each is the reversed wave: forward and
+    /// backward for the waves, the trajectory (or pose cycle) for the arm, none when
+    /// nothing moves.
+    pub fn drives(&self) -> Vec<(&'static str, bool)> {
+        match &self.motion {
+            Motion::Pressure { .. } | Motion::Spiral { .. } | Motion::Curvature { .. } => {
+                vec![("forward", false), ("backward", true)]
+            }
+            Motion::Poses { .. } => vec![("trajectory", false)],
+            Motion::Still { .. } => Vec::new(),
+        }
     }
 
     /// The root's pose in the simulators' world for the start angles `q0`: (position,
@@ -492,7 +511,7 @@ pub fn build_driven(
 
     // The poses over which the shape error is measured.
     let mut poses: Vec<Vec<Bend>> =
-        (0..ERROR_SAMPLES).map(|i| bends_at(&motion, i as f64 * period_of(&motion) / ERROR_SAMPLES as f64)).collect();
+        (0..ERROR_SAMPLES).map(|i| bends_at(&motion, i as f64 * period_of(&motion) / ERROR_SAMPLES as f64, false)).collect();
     if let Motion::Still { groups } = &motion {
         // An undriven arm: measure at a quarter-turn bend of every section.
         poses = vec![(0..*groups).map(|_| Bend { angle: PI / 2.0, dir: 0.0 }).collect()];
@@ -868,9 +887,10 @@ fn period_of(m: &Motion) -> f64 {
     }
 }
 
-fn bends_at(m: &Motion, t: f64) -> Vec<Bend> {
+fn bends_at(m: &Motion, t: f64, reverse: bool) -> Vec<Bend> {
     match m {
         Motion::Pressure { drive, map, k_b, seg_len, segs, max } => {
+            let drive = if reverse { drive.reversed() } else { drive.clone() };
             let p = |k: usize| drive.pressure(k, t).clamp(0.0, *max);
             let mut out = Vec::new();
             for m in &map.modules {
@@ -885,12 +905,13 @@ fn bends_at(m: &Motion, t: f64) -> Vec<Bend> {
         Motion::Curvature { eps, wavenumber, length, period, sign, mids } => mids
             .iter()
             .map(|&(s, len)| {
+                let sign = if reverse { -sign } else { *sign };
                 let kappa = eps / length * (TAU * (wavenumber * s / length + sign * t / period)).cos();
                 planar_bend(kappa * len)
             })
             .collect(),
         Motion::Spiral { drive: Drive::Spiral(a), sections } => {
-            let phi = a.orientation(t, false);
+            let phi = a.orientation(t, reverse);
             (0..*sections).map(|_| Bend { angle: a.bend, dir: phi }).collect()
         }
         Motion::Spiral { sections, .. } => vec![Bend { angle: 0.0, dir: 0.0 }; *sections],
