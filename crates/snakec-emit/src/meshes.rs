@@ -1,5 +1,5 @@
 //! meshes/*.stl: the printable and castable parts of the robot, each with a golden
-//! summary (meshes/<part>.txt) and an SVG preview (plots/<part>.svg), and
+//! summary (meshes/<part>.txt) and a three-view drawing (plots/<part>.svg), and
 //! meshes/parts.json, the bill of parts for the whole robot (also in the manifest).
 //!
 //! Planar: one body per module type (module-1st.stl, ...), with windows from the
@@ -8,7 +8,8 @@
 //! cores. Arm: the section mold (sole plate, wall, rods) and the two endcaps.
 
 use super::airpaths_json::ordinal;
-use super::{mesh_preview, num, Artifact};
+use super::part_drawing::{self, Features};
+use super::{num, Artifact};
 use serde::Serialize;
 use snakec_core::design::{Body, Design};
 use snakec_core::dims::printability::Group;
@@ -25,6 +26,10 @@ pub struct Part {
     pub name: String,
     pub what: String,
     pub count: usize,
+    /// What it is made of, for the drawing's title block.
+    pub material: String,
+    /// What the drawing dimensions beyond the overall sizes.
+    pub features: Features,
     pub mesh: Mesh,
 }
 
@@ -84,8 +89,18 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
     // Parts that cannot be made are left out; the design check has said why.
     let spoiled: Vec<Group> = inst.printability.iter().map(|p| p.group).collect();
     let ok = |g: Group| !spoiled.contains(&g);
-    let part =
-        |name: &str, what: String, count: usize, s: &Solid| Part { name: name.into(), what, count, mesh: on_bed(s) };
+    let part = |name: &str, what: String, count: usize, material: &str, s: &Solid| Part {
+        name: name.into(),
+        what,
+        count,
+        material: material.into(),
+        features: Features::Plain,
+        mesh: on_bed(s),
+    };
+    // The design names only the body's material; molds are PLA unless it says more.
+    let body = if d.material.name.is_empty() { "body material (not named in the design)" } else { &d.material.name };
+    let mold = format!("PLA (mold), for casting {body}");
+    let rigid = "rigid print (not named in the design)";
     match &d.body {
         Body::Planar(p) => {
             let g = ModuleGeometry::from_design(p);
@@ -95,7 +110,9 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
                     let name = format!("module-{}", ordinal(k + 1));
                     let what =
                         format!("{} module body, chambers 1..{} fed by paths {:?}", ordinal(k + 1), row.len(), row);
-                    parts.push(part(&name, what, count, &g.body(row)));
+                    let mut module = part(&name, what, count, body, &g.body(row));
+                    module.features = Features::Module { geometry: g.clone(), paths: row.clone() };
+                    parts.push(module);
                 }
             }
             if ok(Group::Modules) {
@@ -103,6 +120,7 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
                     "endcap-head",
                     "head endcap: plugs the air paths at the head module's far end".into(),
                     1,
+                    "not named in the design",
                     &g.head_endcap(),
                 ));
             }
@@ -111,20 +129,27 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
                 let solid = s.scales();
                 let n = s.placements().len();
                 scales = Some(n);
-                parts.push(part("skin-base", "soft snakeskin base with anchor pockets".into(), 1, &s.base(&solid)));
-                parts.push(part("skin-scales", format!("{n} rigid scales with anchors"), 1, &solid));
+                let soft = "soft print (not named in the design)";
+                parts.push(part(
+                    "skin-base",
+                    "soft snakeskin base with anchor pockets".into(),
+                    1,
+                    soft,
+                    &s.base(&solid),
+                ));
+                parts.push(part("skin-scales", format!("{n} rigid scales with anchors"), 1, rigid, &solid));
             }
         }
         Body::Spiral(sp) if ok(Group::SpiralMolds) => {
             let g = ChamberGeometry::from_design(sp);
             let chambers = 3 * sp.sections;
-            for (mold, m, what) in [
+            for (name, m, what) in [
                 ("mold-chamber", g.chamber_mold(), "chamber mold (Fig 5.3A)"),
                 ("mold-encapsulation", g.encapsulation_mold(), "encapsulation mold (Fig 5.3C)"),
             ] {
-                parts.push(part(&format!("{mold}-a"), format!("{what}, half A with keys"), 1, &m.half_a));
-                parts.push(part(&format!("{mold}-b"), format!("{what}, half B with key sockets"), 1, &m.half_b));
-                parts.push(part(&format!("{mold}-core"), format!("{what}, core"), 1, &m.core));
+                parts.push(part(&format!("{name}-a"), format!("{what}, half A with keys"), 1, &mold, &m.half_a));
+                parts.push(part(&format!("{name}-b"), format!("{what}, half B with key sockets"), 1, &mold, &m.half_b));
+                parts.push(part(&format!("{name}-core"), format!("{what}, core"), 1, &mold, &m.core));
             }
             let mat = d.material.name.clone();
             casts.push(Cast {
@@ -148,30 +173,40 @@ pub fn parts(inst: &Instance) -> (Vec<Part>, Vec<Cast>, Option<usize>) {
         }
         Body::Arm(a) if ok(Group::ArmParts) => {
             let g = ArmGeometry::from_design(a);
-            parts.push(part("mold-section-sole", "section mold: sole plate".into(), 1, &g.sole_plate()));
-            parts.push(part("mold-section-wall", "section mold: 120° enclosure wall".into(), 3, &g.wall_piece()));
+            parts.push(part("mold-section-sole", "section mold: sole plate".into(), 1, &mold, &g.sole_plate()));
+            parts.push(part(
+                "mold-section-wall",
+                "section mold: 120° enclosure wall".into(),
+                3,
+                &mold,
+                &g.wall_piece(),
+            ));
             parts.push(part(
                 "mold-section-rod-cavity",
                 "section mold: rod for a fluid cavity".into(),
                 a.cables,
+                &mold,
                 &g.rod(g.cavity),
             ));
             parts.push(part(
                 "mold-section-rod-cable",
                 "section mold: rod for a cable guide".into(),
                 a.cables,
+                &mold,
                 &g.rod(g.guide),
             ));
             parts.push(part(
                 "endcap-base",
                 "rigid endcap, base side of a section".into(),
                 a.sections,
+                rigid,
                 &g.endcap_base(),
             ));
             parts.push(part(
                 "endcap-tip",
                 "rigid endcap, tip side, with pour hole and vents".into(),
                 a.sections,
+                rigid,
                 &g.endcap_tip_print(),
             ));
             casts.push(Cast {
@@ -193,7 +228,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         let file = format!("meshes/{}.stl", p.name);
         let bytes = stl::to_stl(&p.mesh);
         out.push(Artifact::text(format!("meshes/{}.txt", p.name), stl::summary(&file, &p.mesh, &bytes)));
-        out.push(Artifact::text(format!("plots/{}.svg", p.name), mesh_preview::svg(&p.name, &p.mesh)));
+        out.push(Artifact::text(format!("plots/{}.svg", p.name), part_drawing::svg(&inst.design.name, p)));
         entries.push(PartsEntry {
             file: file.clone(),
             what: &p.what,
