@@ -96,7 +96,7 @@ fn every_stl_is_sound_by_the_rust_check() {
             assert!(txt.contains(&sha), "{name}: summary hash");
             assert!(
                 dir.join("plots").join(format!("{}.svg", name.trim_end_matches(".stl"))).is_file(),
-                "{name}: no preview"
+                "{name}: no drawing"
             );
         }
     }
