@@ -37,9 +37,9 @@ fn main() {
     let (parts, _, _) = snakec_emit::meshes::parts(&inst);
     let t0 = Instant::now();
     for p in &parts {
-        let _ = snakec_emit::mesh_preview::svg(&p.name, &p.mesh);
+        let _ = snakec_emit::part_drawing::svg(&inst.design.name, p);
     }
-    println!("previews                 {:8.1} ms", t0.elapsed().as_secs_f64() * 1e3);
+    println!("drawings                 {:8.1} ms", t0.elapsed().as_secs_f64() * 1e3);
     let t0 = Instant::now();
     for p in &parts {
         let b = snakec_geometry::stl::to_stl(&p.mesh);
