@@ -41,7 +41,7 @@ const SCALES: [(u32, u32); 6] = [(5, 1), (2, 1), (1, 1), (1, 2), (1, 5), (1, 10)
 /// Faces meeting at more than 25° make a drawn edge (cos 25°).
 const CREASE_COS: f64 = 0.906_307_787_036_650;
 /// Depth-buffer pixel on paper, mm: finer than a line's width.
-const PIXEL: f64 = 0.1;
+const PIXEL: f64 = 0.15;
 /// Above this size the hidden lines are left out, to keep the file small.
 const MAX_BYTES: usize = 190_000;
 
@@ -275,6 +275,24 @@ impl Depth {
         let j1 = cell(p0[1].max(p1[1]).max(p2[1]), self.v0, self.ny);
         for j in j0..=j1 {
             let cv = self.v0 + (j as f64 + 0.5) * self.px;
+            // The row's span inside all three edges, widened by a pixel: long thin
+            // triangles would otherwise test their whole bounding box.
+            let (mut ulo, mut uhi) = (f64::NEG_INFINITY, f64::INFINITY);
+            for (a, b) in [(p1, p2), (p2, p0), (p0, p1)] {
+                let (c, d) = ((b[0] - a[0]) * (cv - a[1]) + a[0] * (b[1] - a[1]), b[1] - a[1]);
+                if d > 0.0 {
+                    uhi = uhi.min(c / d);
+                } else if d < 0.0 {
+                    ulo = ulo.max(c / d);
+                } else if c < 0.0 {
+                    uhi = f64::NEG_INFINITY;
+                }
+            }
+            if ulo > uhi {
+                continue;
+            }
+            let i0 = i0.max(cell(ulo - self.px, self.u0, self.nx));
+            let i1 = i1.min(cell(uhi + self.px, self.u0, self.nx));
             for i in i0..=i1 {
                 let cu = self.u0 + (i as f64 + 0.5) * self.px;
                 let e = |a: [f64; 3], b: [f64; 3]| ((b[0] - a[0]) * (cv - a[1]) - (cu - a[0]) * (b[1] - a[1])) / area;
@@ -355,7 +373,7 @@ fn view_lines(mesh: &Mesh, normals: &[[f64; 3]], edges: &[Edge], pv: &Placed) ->
             continue;
         }
         let point = |t: f64| [a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t, a[2] + (b[2] - a[2]) * t];
-        let n = ((len * (t1 - t0)) / (0.5 * depth.px)).ceil().max(1.0) as usize;
+        let n = ((len * (t1 - t0)) / depth.px).ceil().max(1.0) as usize;
         let step = (t1 - t0) / n as f64;
         let seen: Vec<bool> = (0..n).map(|k| depth.sees(point(t0 + (k as f64 + 0.5) * step), e.f)).collect();
         let mut k = 0;
