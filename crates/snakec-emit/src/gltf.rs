@@ -72,15 +72,22 @@ pub fn glb(inst: &Instance, parts: &[Part]) -> Vec<u8> {
         Body::Arm(a) => (
             a.radius,
             a.section_length,
-            (0..a.sections).map(|i| i as f64 * (a.section_length + 2.0 * a.endcap_thickness) + a.endcap_thickness).collect(),
+            (0..a.sections)
+                .map(|i| i as f64 * (a.section_length + 2.0 * a.endcap_thickness) + a.endcap_thickness)
+                .collect(),
         ),
         Body::Planar(_) => (0.0, 0.0, Vec::new()),
     };
     if !starts.is_empty() {
         let rings = chain.k * TUBE_RINGS_PER_LINK + 1;
         let tube = tube(radius * 1e3, length * 1e3, rings);
-        let places: Vec<Placement> = starts.iter().map(|&s| Placement { s, to_backbone: Isometry3::identity() }).collect();
-        let soft = doc.material(Look { name: format!("soft body ({material})"), rgba: [0.80, 0.45, 0.25, 1.0], roughness: 0.7 });
+        let places: Vec<Placement> =
+            starts.iter().map(|&s| Placement { s, to_backbone: Isometry3::identity() }).collect();
+        let soft = doc.material(Look {
+            name: format!("soft body ({material})"),
+            rgba: [0.80, 0.45, 0.25, 1.0],
+            roughness: 0.7,
+        });
         doc.part(chain, &nodes, "section", &tube, &places, soft);
     }
     if !chain.cables.is_empty() {
@@ -241,7 +248,9 @@ impl Doc {
     ) -> Index<accessor::Accessor> {
         let view = self.view(bytes, target);
         let (min, max) = match bounds {
-            Some((lo, hi)) => (Some(json::serialize::to_value(lo).unwrap()), Some(json::serialize::to_value(hi).unwrap())),
+            Some((lo, hi)) => {
+                (Some(json::serialize::to_value(lo).unwrap()), Some(json::serialize::to_value(hi).unwrap()))
+            }
             None => (None, None),
         };
         self.root.push(accessor::Accessor {
@@ -369,7 +378,8 @@ impl Doc {
             used.dedup();
             let slot = |l: usize| used.binary_search(&l).unwrap();
             let placing = frame_at(chain, &sk.bind, place.s) * to;
-            let ibm: Vec<f32> = used.iter().flat_map(|&l| mat4(&(sk.bind[l].inverse() * placing).to_homogeneous())).collect();
+            let ibm: Vec<f32> =
+                used.iter().flat_map(|&l| mat4(&(sk.bind[l].inverse() * placing).to_homogeneous())).collect();
             let suffix = if places.len() > 1 { format!(" {}", copy + 1) } else { String::new() };
             self.skinned(
                 &format!("{name}{suffix}"),
@@ -457,7 +467,8 @@ impl Doc {
             extensions: None,
             extras: Default::default(),
         });
-        let node = self.node(scene::Node { name: Some(name.into()), mesh: Some(m), skin: Some(skin), ..Default::default() });
+        let node =
+            self.node(scene::Node { name: Some(name.into()), mesh: Some(m), skin: Some(skin), ..Default::default() });
         self.top.push(node);
     }
 
@@ -469,8 +480,11 @@ impl Doc {
         for c in &chain.cables {
             let first = owner.len() as u32;
             for site in &c.sites {
-                let Some((li, s)) =
-                    chain.links.iter().enumerate().find_map(|(i, l)| l.sites.iter().find(|s| &s.name == site).map(|s| (i, s)))
+                let Some((li, s)) = chain
+                    .links
+                    .iter()
+                    .enumerate()
+                    .find_map(|(i, l)| l.sites.iter().find(|s| &s.name == site).map(|s| (i, s)))
                 else {
                     continue;
                 };
@@ -502,7 +516,8 @@ impl Doc {
         let chain = &inst.chain;
         let samples = inst.samples;
         let period = chain.period();
-        let jointed: Vec<usize> = (0..chain.links.len()).filter(|&i| chain.joints.iter().any(|j| j.link == i)).collect();
+        let jointed: Vec<usize> =
+            (0..chain.links.len()).filter(|&i| chain.joints.iter().any(|j| j.link == i)).collect();
         if jointed.is_empty() {
             return;
         }
@@ -529,13 +544,16 @@ impl Doc {
                     out.extend(quat(&r));
                 }
                 let output = self.floats(&out, accessor::Type::Vec4, 4, false);
-                let sampler = Index::push(&mut samplers, animation::Sampler {
-                    input,
-                    interpolation: Valid(animation::Interpolation::Linear),
-                    output,
-                    extensions: None,
-                    extras: Default::default(),
-                });
+                let sampler = Index::push(
+                    &mut samplers,
+                    animation::Sampler {
+                        input,
+                        interpolation: Valid(animation::Interpolation::Linear),
+                        output,
+                        extensions: None,
+                        extras: Default::default(),
+                    },
+                );
                 channels.push(animation::Channel {
                     sampler,
                     target: animation::Target {

@@ -1,5 +1,5 @@
 //! meshes/*.stl: the printable and castable parts of the robot, each with a golden
-//! summary (meshes/<part>.txt) and an SVG preview (plots/<part>.svg), and
+//! summary (meshes/<part>.txt) and a three-view drawing (plots/<part>.svg), and
 //! meshes/parts.json, the bill of parts for the whole robot (also in the manifest).
 //!
 //! Planar: one body per module type (module-1st.stl, ...), with windows from the
@@ -8,7 +8,9 @@
 //! cores. Arm: the section mold (sole plate, wall, rods) and the two endcaps.
 
 use super::airpaths_json::ordinal;
-use super::{mesh_preview, num, Artifact};
+use super::part_drawing::{self, Features};
+use super::{num, Artifact};
+use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use serde::Serialize;
 use snakec_core::design::{Body, Design};
 use snakec_core::dims::printability::Group;
@@ -19,13 +21,16 @@ use snakec_geometry::molds::{ArmGeometry, ChamberGeometry};
 use snakec_geometry::prelude::*;
 use snakec_geometry::scales::SkinGeometry;
 use snakec_geometry::{stl, Mesh};
-use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// One part to print, and how many the whole robot needs.
 pub struct Part {
     pub name: String,
     pub what: String,
     pub count: usize,
+    /// What it is made of, for the drawing's title block.
+    pub material: String,
+    /// What the drawing dimensions beyond the overall sizes.
+    pub features: Features,
     /// The STL's mesh, on the print bed.
     pub mesh: Mesh,
     /// Where each copy sits in the assembled robot; empty for tooling (molds).
@@ -94,7 +99,8 @@ fn on_bed(s: &Solid) -> (Mesh, f64) {
 
 /// A rotation by degrees about x, then y, then z, as `Solid::rotate` turns a part.
 fn rotation(x: f64, y: f64, z: f64) -> UnitQuaternion<f64> {
-    let r = |axis: Vector3<f64>, deg: f64| UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), deg.to_radians());
+    let r =
+        |axis: Vector3<f64>, deg: f64| UnitQuaternion::from_axis_angle(&Unit::new_normalize(axis), deg.to_radians());
     r(Vector3::z(), z) * r(Vector3::y(), y) * r(Vector3::x(), x)
 }
 
@@ -125,12 +131,22 @@ pub fn parts(inst: &Instance) -> Parts {
     // Parts that cannot be made are left out; the design check has said why.
     let spoiled: Vec<Group> = inst.printability.iter().map(|p| p.group).collect();
     let ok = |g: Group| !spoiled.contains(&g);
-    let part = |name: &str, what: String, count: usize, s: &Solid, print: UnitQuaternion<f64>, places: &[(f64, Isometry3<f64>)]| {
+    let part = |name: &str,
+                what: String,
+                count: usize,
+                material: &str,
+                s: &Solid,
+                print: UnitQuaternion<f64>,
+                places: &[(f64, Isometry3<f64>)]| {
         let (mesh, lift) = on_bed(s);
         let placements = places.iter().map(|&(at, to)| placed(at, lift, print, to)).collect();
-        Part { name: name.into(), what, count, mesh, placements }
+        Part { name: name.into(), what, count, material: material.into(), features: Features::Plain, mesh, placements }
     };
     let upright = UnitQuaternion::identity();
+    // The design names only the body's material; molds are PLA unless it says more.
+    let body = if d.material.name.is_empty() { "body material (not named in the design)" } else { &d.material.name };
+    let mold = format!("PLA (mold), for casting {body}");
+    let rigid = "rigid print (not named in the design)";
     match &d.body {
         Body::Planar(p) => {
             let g = ModuleGeometry::from_design(p);
@@ -144,7 +160,9 @@ pub fn parts(inst: &Instance) -> Parts {
                     let name = format!("module-{}", ordinal(k + 1));
                     let what =
                         format!("{} module body, chambers 1..{} fed by paths {:?}", ordinal(k + 1), row.len(), row);
-                    parts.push(part(&name, what, places.len(), &g.body(row), upright, &places));
+                    let mut module = part(&name, what, places.len(), body, &g.body(row), upright, &places);
+                    module.features = Features::Module { geometry: g.clone(), paths: row.clone() };
+                    parts.push(module);
                 }
             }
             if ok(Group::Modules) {
@@ -154,6 +172,7 @@ pub fn parts(inst: &Instance) -> Parts {
                     "endcap-head",
                     "head endcap: plugs the air paths at the head module's far end".into(),
                     1,
+                    "not named in the design",
                     &g.head_endcap(),
                     rotation(0.0, -90.0, 0.0),
                     &[(module_s(p.modules - 1), at_head)],
@@ -166,15 +185,25 @@ pub fn parts(inst: &Instance) -> Parts {
                 scales = Some(n);
                 // Under the belly, scales towards the floor.
                 let under = [(0.0, iso([0.0, 0.0, -g.height / 2.0], rotation(180.0, 0.0, 0.0)))];
+                let soft = "soft print (not named in the design)";
                 let base = s.base(&solid);
-                parts.push(part("skin-base", "soft snakeskin base with anchor pockets".into(), 1, &base, upright, &under));
-                parts.push(part("skin-scales", format!("{n} rigid scales with anchors"), 1, &solid, upright, &under));
+                let what = "soft snakeskin base with anchor pockets".to_string();
+                parts.push(part("skin-base", what, 1, soft, &base, upright, &under));
+                parts.push(part(
+                    "skin-scales",
+                    format!("{n} rigid scales with anchors"),
+                    1,
+                    rigid,
+                    &solid,
+                    upright,
+                    &under,
+                ));
             }
         }
         Body::Spiral(sp) if ok(Group::SpiralMolds) => {
             let g = ChamberGeometry::from_design(sp);
             let chambers = 3 * sp.sections;
-            for (mold, m, what) in [
+            for (name, m, what) in [
                 ("mold-chamber", g.chamber_mold(), "chamber mold (Fig 5.3A)"),
                 ("mold-encapsulation", g.encapsulation_mold(), "encapsulation mold (Fig 5.3C)"),
             ] {
@@ -183,7 +212,15 @@ pub fn parts(inst: &Instance) -> Parts {
                     ("b", &m.half_b, "half B with key sockets"),
                     ("core", &m.core, "core"),
                 ] {
-                    parts.push(part(&format!("{mold}-{half}"), format!("{what}, {which}"), 1, solid, upright, &[]));
+                    parts.push(part(
+                        &format!("{name}-{half}"),
+                        format!("{what}, {which}"),
+                        1,
+                        &mold,
+                        solid,
+                        upright,
+                        &[],
+                    ));
                 }
             }
             let mat = d.material.name.clone();
@@ -208,18 +245,31 @@ pub fn parts(inst: &Instance) -> Parts {
         }
         Body::Arm(a) if ok(Group::ArmParts) => {
             let g = ArmGeometry::from_design(a);
-            let mold = |name: &str, what: &str, count: usize, s: &Solid| part(name, what.into(), count, s, upright, &[]);
-            parts.push(mold("mold-section-sole", "section mold: sole plate", 1, &g.sole_plate()));
-            parts.push(mold("mold-section-wall", "section mold: 120° enclosure wall", 3, &g.wall_piece()));
-            parts.push(mold("mold-section-rod-cavity", "section mold: rod for a fluid cavity", a.cables, &g.rod(g.cavity)));
-            parts.push(mold("mold-section-rod-cable", "section mold: rod for a cable guide", a.cables, &g.rod(g.guide)));
+            let tool = |name: &str, what: &str, count: usize, s: &Solid| {
+                part(name, what.into(), count, &mold, s, upright, &[])
+            };
+            parts.push(tool("mold-section-sole", "section mold: sole plate", 1, &g.sole_plate()));
+            parts.push(tool("mold-section-wall", "section mold: 120° enclosure wall", 3, &g.wall_piece()));
+            parts.push(tool(
+                "mold-section-rod-cavity",
+                "section mold: rod for a fluid cavity",
+                a.cables,
+                &g.rod(g.cavity),
+            ));
+            parts.push(tool(
+                "mold-section-rod-cable",
+                "section mold: rod for a cable guide",
+                a.cables,
+                &g.rod(g.guide),
+            ));
             // The section frame has z along the backbone from the soft body's base face and
             // x where the cable angles start: the backbone's y.
-            let axes = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
-                Vector3::y(),
-                Vector3::z(),
-                Vector3::x(),
-            ])));
+            let axes =
+                UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+                    Vector3::y(),
+                    Vector3::z(),
+                    Vector3::x(),
+                ])));
             let body_s = |i: usize| i as f64 * (a.section_length + 2.0 * a.endcap_thickness) + a.endcap_thickness;
             let base: Vec<_> = (0..a.sections).map(|i| (body_s(i), iso([0.0; 3], axes))).collect();
             // The tip endcap prints inner face up: turned over onto the body's far end.
@@ -229,6 +279,7 @@ pub fn parts(inst: &Instance) -> Parts {
                 "endcap-base",
                 "rigid endcap, base side of a section".into(),
                 a.sections,
+                rigid,
                 &g.endcap_base(),
                 upright,
                 &base,
@@ -237,6 +288,7 @@ pub fn parts(inst: &Instance) -> Parts {
                 "endcap-tip",
                 "rigid endcap, tip side, with pour hole and vents".into(),
                 a.sections,
+                rigid,
                 &g.endcap_tip_print(),
                 upright,
                 &tip,
@@ -253,14 +305,14 @@ pub fn parts(inst: &Instance) -> Parts {
     Parts { printed: parts, cast: casts, scales }
 }
 
-pub fn emit(_: &Instance, all: &Parts, out: &mut Vec<Artifact>) {
+pub fn emit(inst: &Instance, all: &Parts, out: &mut Vec<Artifact>) {
     let Parts { printed: parts, cast: casts, scales } = all;
     let mut entries = Vec::new();
     for p in parts {
         let file = format!("meshes/{}.stl", p.name);
         let bytes = stl::to_stl(&p.mesh);
         out.push(Artifact::text(format!("meshes/{}.txt", p.name), stl::summary(&file, &p.mesh, &bytes)));
-        out.push(Artifact::text(format!("plots/{}.svg", p.name), mesh_preview::svg(&p.name, &p.mesh)));
+        out.push(Artifact::text(format!("plots/{}.svg", p.name), part_drawing::svg(&inst.design.name, p)));
         entries.push(PartsEntry {
             file: file.clone(),
             what: &p.what,

@@ -510,8 +510,9 @@ pub fn build_driven(
     };
 
     // The poses over which the shape error is measured.
-    let mut poses: Vec<Vec<Bend>> =
-        (0..ERROR_SAMPLES).map(|i| bends_at(&motion, i as f64 * period_of(&motion) / ERROR_SAMPLES as f64, false)).collect();
+    let mut poses: Vec<Vec<Bend>> = (0..ERROR_SAMPLES)
+        .map(|i| bends_at(&motion, i as f64 * period_of(&motion) / ERROR_SAMPLES as f64, false))
+        .collect();
     if let Motion::Still { groups } = &motion {
         // An undriven arm: measure at a quarter-turn bend of every section.
         poses = vec![(0..*groups).map(|_| Bend { angle: PI / 2.0, dir: 0.0 }).collect()];
