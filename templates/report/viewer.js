@@ -1,6 +1,6 @@
 // The 3D robot viewer of snakec's report.html (source; bundled into viewer.bundle.js by `npm run build-viewer`).
 // Contract with the page: a <div id="viewer"> and a <script id="robot-glb" type="application/octet-stream"
-// data-encoding="base64"> holding the whole glb; this bundle is inlined at the end of <body>.
+// data-encoding="base64" or "base64+gzip"> holding the whole glb; this bundle is inlined at the end of <body>.
 // The page is opened from file:// and makes no network requests, so everything here works offline.
 // State for tests: window.snakecViewer = { ready, clips, playing, time, error }.
 import * as THREE from 'three';
@@ -27,16 +27,20 @@ function fail(message, container) {
   }
 }
 
-// Decodes the inline base64 glb into an ArrayBuffer (atob gives one char per byte).
-function glbFromPage() {
+// Decodes the inline glb into an ArrayBuffer: base64 (atob gives one char per byte),
+// optionally gzipped ("base64+gzip"), which the browser's own DecompressionStream
+// inflates; the report gzips the glb to keep the page small.
+async function glbFromPage() {
   const node = document.getElementById('robot-glb');
   if (!node) throw new Error('no script element with id "robot-glb" in the page');
   const encoding = node.getAttribute('data-encoding') || 'base64';
-  if (encoding !== 'base64') throw new Error(`unsupported data-encoding "${encoding}"`);
+  if (encoding !== 'base64' && encoding !== 'base64+gzip') throw new Error(`unsupported data-encoding "${encoding}"`);
   const text = atob(node.textContent.replace(/\s+/g, ''));
   const bytes = new Uint8Array(text.length);
   for (let i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
-  return bytes.buffer;
+  if (encoding === 'base64') return bytes.buffer;
+  const inflated = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('gzip'));
+  return new Response(inflated).arrayBuffer();
 }
 
 // GLTFLoader.parse as a promise; the empty path is fine because our glb has no external URIs.
@@ -113,7 +117,7 @@ async function start() {
     return;
   }
   try {
-    const gltf = await parseGlb(glbFromPage());
+    const gltf = await parseGlb(await glbFromPage());
 
     if (getComputedStyle(container).position === 'static') container.style.position = 'relative';
     const width = () => container.clientWidth || 640;
@@ -133,7 +137,9 @@ async function start() {
     const model = gltf.scene;
     scene.add(model);
     model.updateMatrixWorld(true);
-    const box = new THREE.Box3().setFromObject(model);
+    model.traverse((o) => { if (o.isSkinnedMesh) o.skeleton.update(); });
+    // Precise: skinned meshes keep their vertices in part frames, so only the posed vertices tell where they are.
+    const box = new THREE.Box3().setFromObject(model, true);
     if (box.isEmpty()) box.set(new THREE.Vector3(-0.05, 0, -0.05), new THREE.Vector3(0.05, 0.05, 0.05));
 
     const camera = new THREE.PerspectiveCamera(40, width() / height(), 0.001, 100);

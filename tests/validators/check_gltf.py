@@ -12,7 +12,7 @@ stderr when a check fails. Used by tests/report.rs.
 - The first animation replays controls.csv: the glTF's node tree, posed at each
   sample of the animation (glTF's own TRS rules, computed here), puts every link
   where yourdfpy's forward kinematics of robot.urdf puts it for that row's joint
-  angles. For the arm, whose controls are cable lengths, the skinned cable lines
+  angles. For the arm, whose controls are cable lengths, the skinned cable tubes
   posed at each sample are as long as controls.csv says, within the guides' corner
   cutting.
 """
@@ -216,7 +216,7 @@ def replay_controls(build, doc, bin_, robot, nodes):
 
 
 def replay_cables(build, doc, bin_):
-    """The arm: the skinned cable lines' lengths at each sample against controls.csv."""
+    """The arm: the skinned cable tubes' lengths at each sample against controls.csv."""
     header, rows = read_controls(build)
     times, poses = clip_poses(doc, bin_, 0)
     node = next(n for n in doc["nodes"] if n.get("name") == "cables")
@@ -226,31 +226,40 @@ def replay_cables(build, doc, bin_):
     jnt = accessor(doc, bin_, prim["attributes"]["JOINTS_0"]).astype(int)
     wts = accessor(doc, bin_, prim["attributes"]["WEIGHTS_0"])
     ibm = accessor(doc, bin_, skin["inverseBindMatrices"]).reshape(-1, 4, 4).transpose(0, 2, 1)
-    lines = accessor(doc, bin_, prim["indices"])[:, 0].astype(int).reshape(-1, 2)
-    # Each cable is a run of consecutive segments; a new cable starts where a segment
-    # does not continue the previous one.
-    cables, cur = [], []
-    for a, b in lines:
-        if cur and a != cur[-1][1]:
+    tris = accessor(doc, bin_, prim["indices"])[:, 0].astype(int).reshape(-1, 3)
+    # A tube is rings of SIDES vertices, one per site; triangles join ring k to k + 1
+    # within a cable and never across cables.
+    sides = 6
+    rings = len(pos) // sides
+    joined = set()
+    for t in tris:
+        r = sorted({v // sides for v in t})
+        if len(r) == 2 and r[1] == r[0] + 1:
+            joined.add(r[0])
+    cables, cur = [], [0]
+    for r in range(1, rings):
+        if r - 1 in joined:
+            cur.append(r)
+        else:
             cables.append(cur)
-            cur = []
-        cur.append((a, b))
+            cur = [r]
     cables.append(cur)
     if len(cables) != len(header) - 1:
-        fail(f"{len(cables)} cable lines, {len(header) - 1} cables in controls.csv")
+        fail(f"{len(cables)} cable tubes, {len(header) - 1} cables in controls.csv")
     worst = 0.0
+    hom = np.c_[pos, np.ones(len(pos))]
     for j, row in enumerate(rows):
         world = world_matrices(doc, poses[j])
-        mats = [world[n] @ ibm[k] for k, n in enumerate(skin["joints"])]
-        hom = np.c_[pos, np.ones(len(pos))]
-        posed = np.array([sum(wts[v, k] * (mats[jnt[v, k]] @ hom[v]) for k in range(4)) for v in range(len(pos))])[:, :3]
-        for c, segs in enumerate(cables):
-            length = sum(np.linalg.norm(posed[b] - posed[a]) for a, b in segs)
+        mats = np.array([world[n] @ ibm[k] for k, n in enumerate(skin["joints"])])
+        posed = sum(wts[:, k, None] * np.einsum("vij,vj->vi", mats[jnt[:, k]], hom) for k in range(4))[:, :3]
+        centres = posed.reshape(rings, sides, 3).mean(axis=1)
+        for c, ring_ids in enumerate(cables):
+            length = sum(np.linalg.norm(centres[b] - centres[a]) for a, b in zip(ring_ids, ring_ids[1:]))
             worst = max(worst, abs(length - row[1 + c]))
-    # The guides sit just either side of every joint, so the polyline cuts each kink's
+    # The guides sit just either side of every joint, so the cable cuts each kink's
     # corner by about ε·α²/4: well under a millimetre.
     if worst > 1e-3:
-        fail(f"a cable line's length departs from controls.csv by {worst * 1e3:.3f} mm")
+        fail(f"a cable's length departs from controls.csv by {worst * 1e3:.3f} mm")
     return worst
 
 

@@ -7,8 +7,8 @@
 //! (the meshes' [`Placement`]s, plus the cast soft bodies, which have no STL) is a
 //! mesh skinned to the links along it: a vertex follows the link it lies on, blended
 //! with the neighbour across the nearer joint, so a bending module body bends with
-//! its links instead of breaking at them. The arm's cables are skinned lines through
-//! their guide sites.
+//! its links instead of breaking at them. The arm's cables are thin skinned tubes
+//! through their guide sites.
 //!
 //! Each drive is an animation of the link rotations over one period, sampled at the
 //! firmware's table instants (the instants of controls.csv): planar forward and
@@ -26,7 +26,7 @@ use json::validation::{Checked::Valid, USize64};
 use json::{accessor, animation, buffer, mesh, scene, Index};
 use nalgebra::{Isometry3, Matrix4, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 use snakec_core::design::Body;
-use snakec_core::model::chain::Chain;
+use snakec_core::model::chain::{Chain, Piece};
 use snakec_core::model::Instance;
 use snakec_geometry::Mesh;
 use std::collections::BTreeMap;
@@ -36,6 +36,8 @@ use std::f64::consts::FRAC_PI_2;
 const TUBE_SIDES: u32 = 32;
 /// Rings per link along those tubes, so that they bend smoothly.
 const TUBE_RINGS_PER_LINK: usize = 4;
+/// Sides of the thin tubes drawn for the arm's cables.
+const CABLE_SIDES: u32 = 6;
 
 /// What each part is made of, as a colour (linear RGBA) and a roughness.
 struct Look {
@@ -83,9 +85,11 @@ pub fn glb(inst: &Instance, parts: &[Part]) -> Vec<u8> {
         let tube = tube(radius * 1e3, length * 1e3, rings);
         let places: Vec<Placement> =
             starts.iter().map(|&s| Placement { s, to_backbone: Isometry3::identity() }).collect();
+        // The arm's cables run inside its soft body: see-through, so that they show.
+        let alpha = if chain.cables.is_empty() { 1.0 } else { 0.45 };
         let soft = doc.material(Look {
             name: format!("soft body ({material})"),
-            rgba: [0.80, 0.45, 0.25, 1.0],
+            rgba: [0.80, 0.45, 0.25, alpha],
             roughness: 0.7,
         });
         doc.part(chain, &nodes, "section", &tube, &places, soft);
@@ -105,8 +109,6 @@ struct Doc {
     bin: Vec<u8>,
     /// Root-level nodes of the scene.
     top: Vec<Index<scene::Node>>,
-    /// Vertex data shared by the copies of a part: part name → (positions, indices).
-    shared: BTreeMap<String, (Index<accessor::Accessor>, Index<accessor::Accessor>)>,
 }
 
 /// The link nodes and the chain's straight (bind) pose, root at the identity.
@@ -211,6 +213,87 @@ fn tube(radius: f64, length: f64, rings: usize) -> Mesh {
     m
 }
 
+/// Sag allowed between a straight edge and the bent surface it spans, m.
+const SAG: f64 = 1e-3;
+
+/// The longest edge, along the backbone, that stays within [`SAG`] of the surface at
+/// the drives' sharpest bend: an edge of length L on an arc of curvature κ sags by
+/// κ·L²/8. Never shorter than a link, whose two ends are blended anyway.
+fn longest_edge(chain: &Chain) -> f64 {
+    let mut kappa: f64 = 0.0;
+    let samples = 32;
+    for (_, reverse) in chain.drives() {
+        for j in 0..samples {
+            let bends = chain.bends_of(j as f64 * chain.period() / samples as f64, reverse);
+            for p in &chain.pieces {
+                if let Piece::Arc { len, group } = p {
+                    kappa = kappa.max((bends[*group].angle / len).abs());
+                }
+            }
+        }
+    }
+    let link = chain.links.iter().map(|l| l.length).fold(0.0, f64::max);
+    if kappa <= 0.0 {
+        return f64::INFINITY;
+    }
+    (8.0 * SAG / kappa).sqrt().max(link)
+}
+
+/// The mesh with every edge whose extent along `axis` exceeds `max` cut at its middle,
+/// repeatedly, splitting both triangles on an edge at the same new vertex so that the
+/// surface stays closed (and its volume the same: the cuts lie on the faces).
+fn refine(mesh: &Mesh, axis: &Vector3<f64>, max: f64) -> Mesh {
+    let mut m = mesh.clone();
+    let extent = |m: &Mesh, a: u32, b: u32| {
+        let (p, q) = (m.vertices[a as usize], m.vertices[b as usize]);
+        ((p[0] - q[0]) * axis.x + (p[1] - q[1]) * axis.y + (p[2] - q[2]) * axis.z).abs()
+    };
+    loop {
+        let mut mid: BTreeMap<(u32, u32), u32> = BTreeMap::new();
+        for t in &m.triangles {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let key = (a.min(b), a.max(b));
+                if !mid.contains_key(&key) && extent(&m, a, b) > max {
+                    let (p, q) = (m.vertices[a as usize], m.vertices[b as usize]);
+                    mid.insert(key, m.vertices.len() as u32);
+                    m.vertices.push([(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0, (p[2] + q[2]) / 2.0]);
+                }
+            }
+        }
+        if mid.is_empty() {
+            return m;
+        }
+        let cut = |a: u32, b: u32| mid.get(&(a.min(b), a.max(b))).copied();
+        let mut out = Vec::with_capacity(m.triangles.len() * 2);
+        for &[a, b, c] in &m.triangles {
+            // Rotate so that the cut edges come first, keeping the winding.
+            let (ab, bc, ca) = (cut(a, b), cut(b, c), cut(c, a));
+            match (ab, bc, ca) {
+                (None, None, None) => out.push([a, b, c]),
+                (Some(x), Some(y), Some(z)) => out.extend([[a, x, z], [x, b, y], [z, y, c], [x, y, z]]),
+                _ => {
+                    // One or two cut edges: turn the triangle until edge (p, q) is cut and,
+                    // with two, (q, r) too.
+                    let turns = [(a, b, c, ab, bc, ca), (b, c, a, bc, ca, ab), (c, a, b, ca, ab, bc)];
+                    let pick = turns
+                        .iter()
+                        .find(|t| t.3.is_some() && (t.4.is_some() || t.5.is_none()))
+                        .copied()
+                        .unwrap_or(turns[0]);
+                    let (p, q, r, pq, qr, _) = pick;
+                    let x = pq.unwrap_or(p);
+                    match qr {
+                        Some(y) => out.extend([[p, x, r], [x, y, r], [x, q, y]]),
+                        None => out.extend([[p, x, r], [x, q, r]]),
+                    }
+                }
+            }
+        }
+        m.triangles = out;
+    }
+}
+
 fn mat4(m: &Matrix4<f64>) -> [f32; 16] {
     // glTF matrices are column-major, as nalgebra stores them.
     std::array::from_fn(|i| m.as_slice()[i] as f32)
@@ -298,6 +381,11 @@ impl Doc {
                 roughness_factor: json::material::StrengthFactor(look.roughness),
                 ..Default::default()
             },
+            alpha_mode: Valid(if look.rgba[3] < 1.0 {
+                json::material::AlphaMode::Blend
+            } else {
+                json::material::AlphaMode::Opaque
+            }),
             ..Default::default()
         })
     }
@@ -357,16 +445,14 @@ impl Doc {
         places: &[Placement],
         material: Index<json::Material>,
     ) {
-        let (positions, indices) = match self.shared.get(name) {
-            Some(&pair) => pair,
-            None => {
-                let pos: Vec<f32> = m.vertices.iter().flat_map(|v| v.map(|c| (c * 1e-3) as f32)).collect();
-                let p = self.floats(&pos, accessor::Type::Vec3, 3, true);
-                let i = self.indices(m.triangles.iter().flatten().copied(), m.vertices.len());
-                self.shared.insert(name.into(), (p, i));
-                (p, i)
-            }
-        };
+        let Some(first) = places.first() else { return };
+        // Skinning moves vertices only, so a triangle longer than a link would stay
+        // straight across the joints it spans: such triangles are cut first.
+        let along = first.to_backbone.rotation.inverse() * Vector3::x();
+        let m = &refine(m, &along, longest_edge(chain) * 1e3);
+        let pos: Vec<f32> = m.vertices.iter().flat_map(|v| v.map(|c| (c * 1e-3) as f32)).collect();
+        let positions = self.floats(&pos, accessor::Type::Vec3, 3, true);
+        let indices = self.indices(m.triangles.iter().flatten().copied(), m.vertices.len());
         for (copy, place) in places.iter().enumerate() {
             // Backbone-frame position of each vertex, metres, straight pose.
             let to = scaled(&place.to_backbone);
@@ -381,22 +467,11 @@ impl Doc {
             let ibm: Vec<f32> =
                 used.iter().flat_map(|&l| mat4(&(sk.bind[l].inverse() * placing).to_homogeneous())).collect();
             let suffix = if places.len() > 1 { format!(" {}", copy + 1) } else { String::new() };
-            self.skinned(
-                &format!("{name}{suffix}"),
-                positions,
-                Some(indices),
-                mesh::Mode::Triangles,
-                &blend,
-                &slot,
-                &used,
-                &ibm,
-                sk,
-                material,
-            );
+            self.skinned(&format!("{name}{suffix}"), positions, indices, &blend, &slot, &used, &ibm, sk, material);
         }
     }
 
-    /// Triangle or line indices, as u16 when the vertices allow.
+    /// Triangle indices, as u16 when the vertices allow.
     fn indices(&mut self, idx: impl Iterator<Item = u32>, vertices: usize) -> Index<accessor::Accessor> {
         let idx: Vec<u32> = idx.collect();
         let target = Some(buffer::Target::ElementArrayBuffer);
@@ -416,8 +491,7 @@ impl Doc {
         &mut self,
         name: &str,
         positions: Index<accessor::Accessor>,
-        indices: Option<Index<accessor::Accessor>>,
-        mode: mesh::Mode,
+        indices: Index<accessor::Accessor>,
         blend: &[[(usize, f64); 2]],
         slot: &dyn Fn(usize) -> usize,
         used: &[usize],
@@ -456,9 +530,9 @@ impl Doc {
             name: Some(name.into()),
             primitives: vec![mesh::Primitive {
                 attributes,
-                indices,
+                indices: Some(indices),
                 material: Some(material),
-                mode: Valid(mode),
+                mode: Valid(mesh::Mode::Triangles),
                 targets: None,
                 extensions: None,
                 extras: Default::default(),
@@ -472,42 +546,67 @@ impl Doc {
         self.top.push(node);
     }
 
-    /// The arm's cables, as lines through their guide sites, each vertex on its link.
+    /// The arm's cables, as thin tubes through their guide sites (viewers skin
+    /// triangles, not lines): a ring of vertices at every site, on the site's link.
     fn cables(&mut self, chain: &Chain, sk: &Skeleton, material: Index<json::Material>) {
-        let mut pos = Vec::new();
+        let mut m = Mesh::default();
         let mut owner = Vec::new();
-        let mut lines = Vec::new();
+        let radius = 0.4e-3;
         for c in &chain.cables {
-            let first = owner.len() as u32;
-            for site in &c.sites {
-                let Some((li, s)) = chain
-                    .links
-                    .iter()
-                    .enumerate()
-                    .find_map(|(i, l)| l.sites.iter().find(|s| &s.name == site).map(|s| (i, s)))
-                else {
-                    continue;
-                };
-                let p = sk.bind[li] * Point3::new(s.pos[0], s.pos[1], s.pos[2]);
-                pos.extend([p.x as f32, p.y as f32, p.z as f32]);
-                owner.push(li);
+            let sites: Vec<(usize, Point3<f64>)> = c
+                .sites
+                .iter()
+                .filter_map(|name| {
+                    chain.links.iter().enumerate().find_map(|(i, l)| {
+                        l.sites.iter().find(|s| &s.name == name).map(|s| (i, sk.bind[i] * Point3::from(s.pos)))
+                    })
+                })
+                .collect();
+            // Consecutive sites at one place (the radial hop's start) would make a zero-length piece.
+            let mut path: Vec<(usize, Point3<f64>)> = Vec::new();
+            for (l, p) in sites {
+                if path.last().is_none_or(|(_, q)| (p - q).norm() > 1e-6) {
+                    path.push((l, p));
+                }
             }
-            for k in first + 1..owner.len() as u32 {
-                lines.extend([k - 1, k]);
+            if path.len() < 2 {
+                continue;
+            }
+            let first = m.vertices.len() as u32;
+            for (k, &(l, p)) in path.iter().enumerate() {
+                // The ring is square to the cable's local direction.
+                let dir = (path[(k + 1).min(path.len() - 1)].1 - path[k.saturating_sub(1)].1).normalize();
+                let side = if dir.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+                let u = dir.cross(&side).normalize();
+                let v = dir.cross(&u);
+                for r in 0..CABLE_SIDES {
+                    let a = std::f64::consts::TAU * r as f64 / CABLE_SIDES as f64;
+                    let q = p + (u * a.cos() + v * a.sin()) * radius;
+                    m.vertices.push([q.x, q.y, q.z]);
+                    owner.push(l);
+                }
+            }
+            for k in 0..path.len() as u32 - 1 {
+                for r in 0..CABLE_SIDES {
+                    let at = |k: u32, r: u32| first + k * CABLE_SIDES + r % CABLE_SIDES;
+                    m.triangles.push([at(k, r), at(k, r + 1), at(k + 1, r + 1)]);
+                    m.triangles.push([at(k, r), at(k + 1, r + 1), at(k + 1, r)]);
+                }
             }
         }
-        if lines.is_empty() {
+        if m.triangles.is_empty() {
             return;
         }
         let mut used = owner.clone();
         used.sort_unstable();
         used.dedup();
         let slot = |l: usize| used.binary_search(&l).unwrap();
+        let pos: Vec<f32> = m.vertices.iter().flat_map(|v| v.map(|c| c as f32)).collect();
         let positions = self.floats(&pos, accessor::Type::Vec3, 3, true);
-        let indices = self.indices(lines.into_iter(), owner.len());
+        let indices = self.indices(m.triangles.iter().flatten().copied(), m.vertices.len());
         let blend: Vec<[(usize, f64); 2]> = owner.iter().map(|&l| [(l, 1.0), (l, 0.0)]).collect();
         let ibm: Vec<f32> = used.iter().flat_map(|&l| mat4(&sk.bind[l].inverse().to_homogeneous())).collect();
-        self.skinned("cables", positions, Some(indices), mesh::Mode::Lines, &blend, &slot, &used, &ibm, sk, material);
+        self.skinned("cables", positions, indices, &blend, &slot, &used, &ibm, sk, material);
     }
 
     /// One animation per drive: every jointed link's rotation at the table instants,
@@ -617,6 +716,43 @@ fn scaled(to: &Isometry3<f64>) -> Isometry3<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn refining_keeps_the_solid_and_bounds_the_edges() {
+        // A long box: its faces are two triangles each, 100 mm long.
+        let mut m = Mesh::default();
+        for &(x, y, z) in &[(0., 0., 0.), (100., 0., 0.), (100., 10., 0.), (0., 10., 0.)] {
+            m.vertices.push([x, y, z]);
+        }
+        for &(x, y, z) in &[(0., 0., 5.), (100., 0., 5.), (100., 10., 5.), (0., 10., 5.)] {
+            m.vertices.push([x, y, z]);
+        }
+        m.triangles = vec![
+            [0, 2, 1],
+            [0, 3, 2],
+            [4, 5, 6],
+            [4, 6, 7],
+            [0, 1, 5],
+            [0, 5, 4],
+            [1, 2, 6],
+            [1, 6, 5],
+            [2, 3, 7],
+            [2, 7, 6],
+            [3, 0, 4],
+            [3, 4, 7],
+        ];
+        let before = m.check();
+        let r = refine(&m, &Vector3::x(), 7.0);
+        let after = r.check();
+        assert!(after.is_sound(), "{after:?}");
+        assert!((after.volume - before.volume).abs() < 1e-9 * before.volume, "{} vs {}", after.volume, before.volume);
+        for t in &r.triangles {
+            for k in 0..3 {
+                let (p, q) = (r.vertices[t[k] as usize], r.vertices[t[(k + 1) % 3] as usize]);
+                assert!((p[0] - q[0]).abs() <= 7.0, "edge {p:?}-{q:?}");
+            }
+        }
+    }
 
     #[test]
     fn tube_is_closed_and_has_the_cylinder_volume() {

@@ -20,6 +20,7 @@ pub mod num;
 pub mod output;
 pub mod part_drawing;
 pub mod plots;
+pub mod report;
 pub mod simulation;
 pub mod urdf;
 pub mod waveforms_svg;
@@ -73,6 +74,10 @@ pub fn emit_all(inst: &Instance, design_source: &str) -> Vec<Artifact> {
         e(inst, &parts, &mut out);
     }
     out.sort_by(|a, b| a.path.cmp(&b.path));
+    // The report shows the others, so it comes last but for the manifest, which hashes it too.
+    let report = report::html(inst, &parts, &out);
+    let at = out.partition_point(|a| a.path < report.path);
+    out.insert(at, report);
     let manifest = manifest::build(inst, design_source, &out);
     out.push(manifest);
     out
