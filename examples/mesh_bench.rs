@@ -87,18 +87,19 @@ fn stl_triangles(path: &str) -> usize {
 fn main() {
     let out = std::env::args().nth(1).unwrap_or_else(|| "target/bench-meshes".into());
     std::fs::create_dir_all(&out).expect("create output folder");
-    println!("mesh stage (median of 5 runs; parts meshed, STL bytes, summaries and previews):");
+    println!("mesh stage (median of 5 runs; parts meshed, then meshed again with STL bytes, summaries and drawings):");
     for d in ["snake6", "spiral6", "arm2"] {
         let inst = instance(d);
-        let (t_mesh, snakec_emit::meshes::Parts { printed: parts, .. }) = time(5, || meshes::parts(&inst));
+        let (t_mesh, all) = time(5, || meshes::parts(&inst));
+        let parts = &all.printed;
         let tris: usize = parts.iter().map(|p| p.mesh.triangles.len()).sum();
         let (t_emit, arts) = time(5, || {
             let mut v = Vec::new();
-            meshes::emit(&inst, &mut v);
+            meshes::emit(&inst, &meshes::parts(&inst), &mut v);
             v
         });
         println!(
-            "  {d:8} {:2} parts {tris:6} triangles: meshing {:7.1} ms ({:8.0} triangles/s); with STL+summaries+previews {:7.1} ms, {} files",
+            "  {d:8} {:2} parts {tris:6} triangles: meshing {:7.1} ms ({:8.0} triangles/s); with STL+summaries+drawings {:7.1} ms, {} files",
             parts.len(),
             t_mesh * 1e3,
             tris as f64 / t_mesh,

@@ -323,9 +323,7 @@ impl Doc {
         &mut self,
         bytes: &[u8],
         count: usize,
-        component: accessor::ComponentType,
-        type_: accessor::Type,
-        normalized: bool,
+        (component, type_, normalized): (accessor::ComponentType, accessor::Type, bool),
         bounds: Option<(Vec<f32>, Vec<f32>)>,
         target: Option<buffer::Target>,
     ) -> Index<accessor::Accessor> {
@@ -369,7 +367,7 @@ impl Doc {
         let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
         // Only vertex positions are vertex buffers; animation and skin data are not.
         let target = (type_ == accessor::Type::Vec3).then_some(buffer::Target::ArrayBuffer);
-        self.accessor(&bytes, data.len() / width, accessor::ComponentType::F32, type_, false, b, target)
+        self.accessor(&bytes, data.len() / width, (accessor::ComponentType::F32, type_, false), b, target)
     }
 
     fn material(&mut self, look: Look) -> Index<json::Material> {
@@ -477,10 +475,22 @@ impl Doc {
         let target = Some(buffer::Target::ElementArrayBuffer);
         if vertices <= u16::MAX as usize {
             let bytes: Vec<u8> = idx.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect();
-            self.accessor(&bytes, idx.len(), accessor::ComponentType::U16, accessor::Type::Scalar, false, None, target)
+            self.accessor(
+                &bytes,
+                idx.len(),
+                (accessor::ComponentType::U16, accessor::Type::Scalar, false),
+                None,
+                target,
+            )
         } else {
             let bytes: Vec<u8> = idx.iter().flat_map(|&i| i.to_le_bytes()).collect();
-            self.accessor(&bytes, idx.len(), accessor::ComponentType::U32, accessor::Type::Scalar, false, None, target)
+            self.accessor(
+                &bytes,
+                idx.len(),
+                (accessor::ComponentType::U32, accessor::Type::Scalar, false),
+                None,
+                target,
+            )
         }
     }
 
@@ -511,8 +521,8 @@ impl Doc {
         }
         let n = blend.len();
         let target = Some(buffer::Target::ArrayBuffer);
-        let j = self.accessor(&joints, n, accessor::ComponentType::U8, accessor::Type::Vec4, false, None, target);
-        let w = self.accessor(&wts, n, accessor::ComponentType::U8, accessor::Type::Vec4, true, None, target);
+        let j = self.accessor(&joints, n, (accessor::ComponentType::U8, accessor::Type::Vec4, false), None, target);
+        let w = self.accessor(&wts, n, (accessor::ComponentType::U8, accessor::Type::Vec4, true), None, target);
         let ibm = self.floats(ibm, accessor::Type::Mat4, 16, false);
         let skin = self.root.push(json::Skin {
             name: Some(name.into()),

@@ -193,7 +193,7 @@ fn inline_svg(artifacts: &[Artifact], path: &str) -> Option<Value> {
 
 /// Bytes gzipped and in base64, wrapped at 120 columns, for the page to inflate.
 fn packed(glb: &[u8]) -> String {
-    let mut gz = GzEncoder::new(Vec::new(), flate2::Compression::best());
+    let mut gz = GzEncoder::new(Vec::new(), flate2::Compression::default());
     // Writing to memory cannot fail.
     let _ = gz.write_all(glb);
     let packed = gz.finish().unwrap_or_default();
@@ -204,6 +204,12 @@ fn packed(glb: &[u8]) -> String {
         out.push('\n');
     }
     out
+}
+
+/// The packed viewer, the same for every build: packed once per process.
+fn viewer() -> &'static str {
+    static PACKED: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    PACKED.get_or_init(|| packed(VIEWER.as_bytes()))
 }
 
 /// The report over the artifacts written so far (everything but the manifest).
@@ -261,7 +267,7 @@ pub fn html(inst: &Instance, parts: &Parts, artifacts: &[Artifact]) -> Artifact 
         limitations => inst.chain.limitations.clone(),
         manifest => Value::from(Serde(manifest)),
         glb => Value::from_safe_string(packed(glb)),
-        viewer => Value::from_safe_string(packed(VIEWER.as_bytes())),
+        viewer => Value::from_safe_string(viewer().to_string()),
         three_version => THREE_VERSION,
     };
     let mut env = Environment::new();
