@@ -140,33 +140,38 @@ fn an_arm_without_a_trajectory_is_refused_with_a_hint() {
     assert!(err.contains("no [arm.trajectory] to track"), "{err}");
 }
 
+/// snake6's turning rate under the experiments' sinusoidal drive of §3.3 (p_m = 138 kPa,
+/// T = 1 s) with a bias on the path `steer` names, over 4 periods.
+fn turning_rate(steer: &str, bias_kpa: f64, skin: &str) -> f64 {
+    let sets = [
+        "waveform.kind=\"sinusoidal\"".to_string(),
+        "waveform.amplitude=\"138 kPa\"".to_string(),
+        format!("waveform.steer=\"{steer}\""),
+        format!("waveform.bias=\"{bias_kpa} kPa\""),
+        format!("skin.arrangement=\"{skin}\""),
+    ];
+    let args: Vec<String> = sets.iter().flat_map(|s| ["--set".to_string(), s.clone()]).collect();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (_, json) = simulate("designs/snake6.toml", &args, &format!("sim-steer-{skin}-{steer}-{bias_kpa}"));
+    json["turning_rate_rad_per_s"].as_f64().unwrap()
+}
+
 #[test]
-fn steering_bias_through_the_routing_table() {
-    // §3.2.4 at its experimental amplitude (p_m = 138 kPa, sinusoidal): steer = left
-    // biases path 2, right path 4; the turns are opposite and grow with the bias.
-    let mut rates = Vec::new();
-    for bias in ["10 kPa", "20 kPa", "40 kPa"] {
-        let mut pair = Vec::new();
-        for steer in ["left", "right"] {
-            let sets = [
-                "--set".to_string(),
-                "waveform.kind=\"sinusoidal\"".to_string(),
-                "--set".to_string(),
-                "waveform.amplitude=\"138 kPa\"".to_string(),
-                "--set".to_string(),
-                format!("waveform.steer=\"{steer}\""),
-                "--set".to_string(),
-                format!("waveform.bias=\"{bias}\""),
-            ];
-            let args: Vec<&str> = sets.iter().map(String::as_str).collect();
-            let (_, json) =
-                simulate("designs/snake6.toml", &args, &format!("sim-steer-{steer}-{}", bias.replace(' ', "")));
-            pair.push(json["turning_rate_rad_per_s"].as_f64().unwrap());
-        }
-        assert!(pair[0] * pair[1] < 0.0, "bias {bias}: left {} right {}", pair[0], pair[1]);
-        rates.push(pair[0].abs());
+fn steering_turns_as_in_section_3_3() {
+    // §3.3 (Fig 3.13) and §4.2.1: a bias on path 2 (steer = left) turns the robot with
+    // the RA skin left, one on path 4 (right) turns it right, and the turning rate
+    // grows with the bias over the experiments' range, here 0..30 % of p_m. Positive ω
+    // is a left turn here (docs/design-language.md; Fig 3.13 counts the other way).
+    assert!(turning_rate("left", 0.0, "RA").abs() < 1e-6, "no bias, no turn");
+    let biases = [10.0, 20.0, 30.0, 0.3 * 138.0];
+    let mut last = 0.0;
+    for b in biases {
+        let (left, right) = (turning_rate("left", b, "RA"), turning_rate("right", b, "RA"));
+        assert!(left > 0.0, "path-2 bias {b} kPa turns right: ω = {left}");
+        assert!(right < 0.0, "path-4 bias {b} kPa turns left: ω = {right}");
+        assert!(left > last, "the turn does not grow with the bias: {left} after {last} rad/s");
+        last = left;
     }
-    assert!(rates[0] < rates[1] && rates[1] < rates[2], "turning rates {rates:?}");
 }
 
 #[test]

@@ -150,14 +150,19 @@ fn planar(name: &str, p: &PlanarMap) -> String {
             x0 - 8.0
         );
     }
+    // The letters name chambers as the text does, so they are stated from chamber 1's side.
+    let (own, other) = match p.layout.first().map(|c| c.side) {
+        Some(snakec_core::design::Side::Right) => ("right", "left"),
+        _ => ("left", "right"),
+    };
     let _ = writeln!(
         s,
-        r##"<text x="16" y="{}" fill="#555" font-size="11">Mode letters: A = both segments pushed from the right, B = right then left, C = both from the left,</text>"##,
+        r##"<text x="16" y="{}" fill="#555" font-size="11">Mode letters (chamber 1 is on the {own}): A = both segments pushed from the {other}, B = {other} then {own}, C = both from the {own},</text>"##,
         height - 58.0
     );
     let _ = writeln!(
         s,
-        r##"<text x="16" y="{}" fill="#555" font-size="11">D = left then right (tail side first); in brackets, the side pressurized in each segment. Top row = the robot's left side.</text>"##,
+        r##"<text x="16" y="{}" fill="#555" font-size="11">D = {own} then {other} (tail side first); in brackets, the side pressurized in each segment. Top row = the robot's left side.</text>"##,
         height - 42.0
     );
     verdict(&mut s, height - 20.0, &p.wave);

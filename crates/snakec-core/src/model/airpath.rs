@@ -6,8 +6,11 @@
 //! of the routing table gives the path feeding each chamber. A segment's pressure
 //! difference Δp = p_left − p_right sets its curvature (eq 4.6). Modes are derived from
 //! which side of each segment is pressurized; the letters A-D name the four shapes of
-//! a two-segment module as in DESIGN §1: A = both segments pushed from the right,
-//! B = right then left, C = both from the left, D = left then right (tail side first).
+//! a two-segment module as in DESIGN §1, by chamber number: A = both segments pushed
+//! from the side opposite chamber 1 (chambers 3, 4), B = opposite then chamber 1's
+//! side, C = both from chamber 1's side (chambers 1, 2), D = chamber 1's side then
+//! opposite (tail side first). The text names modes by chambers, so the letters do not
+//! change when a layout is mirrored left for right.
 //!
 //! Spiral (chapter 5): three paths; section i's chambers sit rotated by i·γ, so its
 //! bending plane is the drive's orientation plus i·γ.
@@ -201,7 +204,10 @@ pub fn planar_map(p: &Planar, drive: &PressureDrive, routing: Vec<Vec<usize>>, s
                             side_high(Side::Left) as i8 - side_high(Side::Right) as i8
                         })
                         .collect();
-                    let letter = match shape.as_slice() {
+                    // The letters are relative to chamber 1's side (see the module doc).
+                    let own = p.layout.first().map_or(1, |c| c.side.sign() as i8);
+                    let relative: Vec<i8> = shape.iter().map(|&x| x * own).collect();
+                    let letter = match relative.as_slice() {
                         [-1, -1] => Some('A'),
                         [-1, 1] => Some('B'),
                         [1, 1] => Some('C'),
@@ -353,6 +359,9 @@ pub fn synthesize(p: &Planar) -> Result<Vec<Vec<usize>>, String> {
         return Err("a single module cannot carry a phase step; use at least 2 modules".into());
     }
     let half = paths / 2;
+    // Chamber 1's side is the reference, as for the mode letters: the table does not
+    // change when the layout is mirrored left for right, only the bending does.
+    let own = p.layout[0].side;
     // Path k (1-based) has lattice index k-1; the table starts from path half+1 so
     // that P = 4 gives Table 2.1 exactly.
     let rows = (0..paths)
@@ -360,11 +369,11 @@ pub fn synthesize(p: &Planar) -> Result<Vec<Vec<usize>>, String> {
             let mut row = vec![0; chambers];
             for j in 0..segs {
                 let lattice = (half + paths * 2 - (t + j) % paths) % paths;
-                let left_path = lattice + 1;
-                let right_path = (lattice + half) % paths + 1;
+                let own_path = lattice + 1;
+                let other_path = (lattice + half) % paths + 1;
                 for (c, pos) in p.layout.iter().enumerate() {
                     if pos.segment == j {
-                        row[c] = if pos.side == Side::Left { left_path } else { right_path };
+                        row[c] = if pos.side == own { own_path } else { other_path };
                     }
                 }
             }
@@ -451,10 +460,16 @@ mod tests {
         }
     }
 
+    /// The default layout: LAYOUT's mirror image, left for right (§3.3's steering).
+    const MIRRORED: &[&str] = &["right-proximal", "right-distal", "left-proximal", "left-distal"];
+
     #[test]
     fn synthesis_reproduces_table_2_1() {
-        let p = snake(6, 4, LAYOUT, Routing::Auto);
-        assert_eq!(synthesize(&p).unwrap(), table_2_1());
+        // Table 2.1 does not pin the left/right mirror: both layouts give it.
+        for layout in [LAYOUT, MIRRORED] {
+            let p = snake(6, 4, layout, Routing::Auto);
+            assert_eq!(synthesize(&p).unwrap(), table_2_1(), "{layout:?}");
+        }
     }
 
     #[test]

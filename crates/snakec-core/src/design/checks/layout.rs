@@ -18,7 +18,7 @@ pub fn check(d: &Design, out: &mut Vec<Diagnostic>) {
                         format!("segment {} of each module has {n} {side_name} chambers; it needs exactly one", seg + 1),
                     )
                     .at(span.clone(), "chamber layout")
-                    .hint("every segment needs one left and one right chamber, e.g. [\"left-proximal\", \"left-distal\", \"right-proximal\", \"right-distal\"]"),
+                    .hint("every segment needs one left and one right chamber, e.g. [\"right-proximal\", \"right-distal\", \"left-proximal\", \"left-distal\"]"),
                 );
             }
         }
