@@ -140,7 +140,7 @@ fn an_arm_without_a_trajectory_is_refused_with_a_hint() {
     assert!(err.contains("no [arm.trajectory] to track"), "{err}");
 }
 
-/// snake6's turning rate under the experiments' sinusoidal drive of §3.3 (p_m = 138 kPa,
+/// snake6's turning rate under the sinusoidal drive of the experiments of §3.2.4 (p_m = 138 kPa,
 /// T = 1 s) with a bias on the path `steer` names, over 4 periods.
 fn turning_rate(steer: &str, bias_kpa: f64, skin: &str) -> f64 {
     let sets = [
@@ -157,8 +157,8 @@ fn turning_rate(steer: &str, bias_kpa: f64, skin: &str) -> f64 {
 }
 
 #[test]
-fn steering_turns_as_in_section_3_3() {
-    // §3.3 (Fig 3.13) and §4.2.1: a bias on path 2 (steer = left) turns the robot with
+fn steering_turns_as_in_fig_3_13() {
+    // §3.2.4 (Fig 3.13) and §4.2.1: a bias on path 2 (steer = left) turns the robot with
     // the RA skin left, one on path 4 (right) turns it right, and the turning rate
     // grows with the bias over the experiments' range, here 0..30 % of p_m. Positive ω
     // is a left turn here (docs/design-language.md; Fig 3.13 counts the other way).

@@ -124,7 +124,7 @@ const ROBOT: &[Field] = &[
 const PLANAR: &[Field] = &[
     f("modules", Ty::Int { min: 1, max: 1000 }, Req, "Number of bending modules N along the body (6 in the prototype). Module 1 is the tail, where the air ports are."),
     f("paths", Ty::Int { min: 1, max: 16 }, Def("4"), "Number of air paths P running through the whole body."),
-    f("layout", Ty::List { item: &CHAMBER_ITEM, min: 2, max: 16 }, Def(r#"["right-proximal", "right-distal", "left-proximal", "left-distal"]"#), "Position of each chamber of a module, in chamber-number order. Proximal is the tail side. The default is the layout under which the text agrees with Table 2.1 (DESIGN §1), on the side that the steering experiments of §3.3 pin: a bias on path 2 turns the robot left."),
+    f("layout", Ty::List { item: &CHAMBER_ITEM, min: 2, max: 16 }, Def(r#"["right-proximal", "right-distal", "left-proximal", "left-distal"]"#), "Position of each chamber of a module, in chamber-number order. Proximal is the tail side. The default is the layout under which the text agrees with Table 2.1 (DESIGN §1), on the side that the steering experiments of §3.2.4 (Fig 3.13) pin: a bias on path 2 turns the robot left."),
     f("routing", Ty::Routing, Def(r#""auto""#), "Per-type routing table: one row per module type (1st, 2nd, ...), each row giving the air path that feeds chamber 1, 2, ... of that type. Module types repeat along the body. `\"auto\"` synthesizes a table that makes a traveling wave."),
     f("module_length", LEN, Req, "Length of one module along the body axis."),
     f("module_width", SMALL_LEN, Def(r#""24 mm""#), "Width of a module across the body (left to right)."),
