@@ -370,6 +370,20 @@ fn wrap(a: f64) -> f64 {
 }
 
 #[test]
+fn the_reports_flash_estimate_matches_avr_size() {
+    if !toolchain() {
+        return;
+    }
+    for design in ["snake6", "spiral6", "arm2"] {
+        let (elf, inst) = compile_design(design, &[]);
+        let (flash, _) = sizes(&elf);
+        let estimate = snakec_emit::report::flash_estimate(&inst).expect("a design with firmware") as f64;
+        let error = (estimate - flash as f64).abs() / flash as f64;
+        assert!(error < 0.10, "{design}: estimate {estimate} B, avr-size {flash} B");
+    }
+}
+
+#[test]
 fn snake6_firmware_compiles_runs_and_is_safe() {
     if !toolchain() {
         return;

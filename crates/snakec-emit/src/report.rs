@@ -165,10 +165,34 @@ fn firmware(inst: &Instance) -> Option<Firmware> {
         }
     };
     facts.push(("tables in flash (PROGMEM)".into(), format!("{table_bytes} bytes")));
+    if let Some(total) = flash_estimate(inst) {
+        facts.push((
+            "flash estimate (program and tables)".into(),
+            format!("{:.1} kB of the Mega's 256 kB", total as f64 / 1024.0),
+        ));
+    }
     if let Some(s) = fw.deadman {
         facts.push(("dead-man timeout".into(), format!("{:.0} ms", s * 1e3)));
     }
     Some(Firmware { what, board: fw.board.clone(), channel, pin_names, pins: rows, facts })
+}
+
+/// Flash the sketches take besides their tables, bytes: avr-gcc -Os with
+/// --gc-sections against Debian's Arduino core, measured with avr-size on snake6 and
+/// arm2. tests/firmware.rs holds the estimate to avr-size within 10 % for those and
+/// for spiral6, whose three-path sketch it was not measured on (4.5 % off).
+const PROGRAM_FLASH_PNEUMATIC: usize = 11_872;
+const PROGRAM_FLASH_ARM: usize = 7_624;
+
+/// The firmware's flash, bytes: its program plus its tables (forward and backward
+/// uint16 ADC counts per path and sample, or one int32 step target per cable and
+/// sample).
+pub fn flash_estimate(inst: &Instance) -> Option<usize> {
+    let fw = inst.design.firmware.as_ref()?;
+    match &inst.design.body {
+        Body::Arm(a) => Some(PROGRAM_FLASH_ARM + a.cables * a.sections * fw.samples * 4),
+        _ => inst.drive.as_ref().map(|dr| PROGRAM_FLASH_PNEUMATIC + 2 * dr.channels() * fw.samples * 2),
+    }
 }
 
 /// A Mega 2560 pin as the sketch writes it (A0 is pin 54).
