@@ -35,8 +35,9 @@ C_PHASE = 1.0  # phase "lead": c = +1
 MU_F, MU_B, MU_T = 1.0, 1.0, 1.5
 GRAVITY = 9.81
 ROUTING = [[3, 2, 1, 4], [2, 1, 4, 3], [1, 4, 3, 2], [4, 3, 2, 1]]
-# Chambers 1..4: (side sign, segment): left-proximal, left-distal, right-proximal, right-distal.
-LAYOUT = [(1.0, 0), (1.0, 1), (-1.0, 0), (-1.0, 1)]
+# Chambers 1..4: (side sign, segment): right-proximal, right-distal, left-proximal,
+# left-distal (the default layout, docs/design-language.md).
+LAYOUT = [(-1.0, 0), (-1.0, 1), (1.0, 0), (1.0, 1)]
 
 
 def coupling(elements: int) -> np.ndarray:

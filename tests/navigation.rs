@@ -42,11 +42,18 @@ fn close(a: f64, b: f64) -> bool {
 /// tests/data/nav2023-pin-recorder.rs from `NavEnv::new(NavConfig::default())`, the
 /// environment that hard-coded the §4.2.3 robot (and the same with quasi-static
 /// inertia). Its expected values therefore come from that old program, not from an
-/// independent source: the test says that building the robot from designs/nav2023.toml
-/// changed nothing. Every state entry, reward, pose and time agrees within 1e-9 (see
-/// [`close`]); done and success exactly.
+/// independent source. That robot had chamber 1 on the left; the default layout is now
+/// its mirror image (docs/design-language.md, for §3.2.4's steering), so the robot
+/// built from designs/nav2023.toml must be the recorded one reflected in the x axis:
+/// with the target's y negated, every step gives the recorded state, reward and pose
+/// with ΔY, Δθ, y and the heading negated, within 1e-9 (see [`close`]); done and
+/// success exactly.
 #[test]
-fn nav2023_reproduces_the_hard_coded_environment() {
+fn nav2023_is_the_mirror_image_of_the_hard_coded_environment() {
+    // Sign of each compared column under the reflection: s0..s6 (ΔX, ΔY, Δθ, then the
+    // bias history, which the same actions repeat), reward, done, success, x, y,
+    // heading, t.
+    const MIRROR: [f64; 14] = [1.0, -1.0, -1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0, -1.0, 1.0];
     let text = std::fs::read_to_string(common::root().join("tests/data/nav2023-pin.txt")).unwrap();
     let rows: Vec<Vec<&str>> =
         text.lines().filter(|l| !l.starts_with('#') && !l.trim().is_empty()).map(|l| l.split(' ').collect()).collect();
@@ -57,7 +64,7 @@ fn nav2023_reproduces_the_hard_coded_environment() {
         let mut env = nav(&[&format!("simulation.inertia=\"{inertia}\"")]);
         for r in rows.iter().filter(|r| r[1] == inertia) {
             assert_eq!(r.len(), 21, "{r:?}");
-            let want: Vec<f64> = r[7..].iter().map(|&v| num(v)).collect();
+            let want: Vec<f64> = r[7..].iter().zip(MIRROR).map(|(&v, m)| m * num(v)).collect();
             let (state, reward, done, success) = match r[0] {
                 // At reset the COM is at the origin, so the state's ΔX, ΔY is the target.
                 "reset" => (env.reset([want[0], want[1]]), 0.0, false, false),
