@@ -68,23 +68,14 @@ pub fn glb(inst: &Instance, parts: &[Part]) -> Vec<u8> {
         let m = doc.material(look);
         doc.part(chain, &nodes, &p.name, &p.mesh, &p.placements, m);
     }
-    // The cast soft bodies: the spiral's sections and the arm's, as tubes.
-    let (radius, length, starts): (f64, f64, Vec<f64>) = match &inst.design.body {
-        Body::Spiral(s) => (s.radius, s.section_length, (0..s.sections).map(|i| i as f64 * s.section_length).collect()),
-        Body::Arm(a) => (
-            a.radius,
-            a.section_length,
-            (0..a.sections)
-                .map(|i| i as f64 * (a.section_length + 2.0 * a.endcap_thickness) + a.endcap_thickness)
-                .collect(),
-        ),
-        Body::Planar(_) => (0.0, 0.0, Vec::new()),
+    // The cast soft bodies, as tubes: the chain's arcs, which are the spiral's sections
+    // and the arm's sections between their endcaps.
+    let radius = match &inst.design.body {
+        Body::Spiral(s) => Some(s.radius),
+        Body::Arm(a) => Some(a.radius),
+        Body::Planar(_) => None,
     };
-    if !starts.is_empty() {
-        let rings = chain.k * TUBE_RINGS_PER_LINK + 1;
-        let tube = tube(radius * 1e3, length * 1e3, rings);
-        let places: Vec<Placement> =
-            starts.iter().map(|&s| Placement { s, to_backbone: Isometry3::identity() }).collect();
+    if let Some(radius) = radius {
         // The arm's cables run inside its soft body: see-through, so that they show.
         let alpha = if chain.cables.is_empty() { 1.0 } else { 0.45 };
         let soft = doc.material(Look {
@@ -92,7 +83,21 @@ pub fn glb(inst: &Instance, parts: &[Part]) -> Vec<u8> {
             rgba: [0.80, 0.45, 0.25, alpha],
             roughness: 0.7,
         });
-        doc.part(chain, &nodes, "section", &tube, &places, soft);
+        let mut s = 0.0;
+        let mut section = 0;
+        for piece in &chain.pieces {
+            match *piece {
+                Piece::Straight(l) => s += l,
+                Piece::Arc { len, .. } => {
+                    section += 1;
+                    let tube = tube(radius * 1e3, len * 1e3, chain.k * TUBE_RINGS_PER_LINK + 1);
+                    let at = [Placement { s, to_backbone: Isometry3::identity() }];
+                    doc.part(chain, &nodes, &format!("section {section}"), &tube, &at, soft);
+                    s += len;
+                }
+                Piece::Twist(_) => {}
+            }
+        }
     }
     if !chain.cables.is_empty() {
         let m = doc.material(Look { name: "cable".into(), rgba: [0.6, 0.05, 0.05, 1.0], roughness: 0.4 });
@@ -109,6 +114,8 @@ struct Doc {
     bin: Vec<u8>,
     /// Root-level nodes of the scene.
     top: Vec<Index<scene::Node>>,
+    /// Materials by name, so that parts of one look share one.
+    materials: BTreeMap<String, Index<json::Material>>,
 }
 
 /// The link nodes and the chain's straight (bind) pose, root at the identity.
@@ -370,8 +377,13 @@ impl Doc {
         self.accessor(&bytes, data.len() / width, (accessor::ComponentType::F32, type_, false), b, target)
     }
 
+    /// The material of a look, made once per name.
     fn material(&mut self, look: Look) -> Index<json::Material> {
-        self.root.push(json::Material {
+        if let Some(&m) = self.materials.get(&look.name) {
+            return m;
+        }
+        let name = look.name.clone();
+        let m = self.root.push(json::Material {
             name: Some(look.name),
             pbr_metallic_roughness: json::material::PbrMetallicRoughness {
                 base_color_factor: json::material::PbrBaseColorFactor(look.rgba),
@@ -385,7 +397,9 @@ impl Doc {
                 json::material::AlphaMode::Opaque
             }),
             ..Default::default()
-        })
+        });
+        self.materials.insert(name, m);
+        m
     }
 
     fn node(&mut self, node: scene::Node) -> Index<scene::Node> {
