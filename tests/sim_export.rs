@@ -311,11 +311,13 @@ fn snake6_controls_are_kb_dp_times_link_length() {
     assert!((rows[1][0] - 1.0 / 64.0).abs() < 1e-12);
     let k = json(&out.join("simulator.json"))["links_per_arc"].as_u64().unwrap() as usize;
     let l = 0.040 / k as f64;
-    // At t = 0 paths 1 and 4 are at p_m = 25 psi (Fig 2.9). Module 1 (row 3,2,1,4):
-    // both right chambers high, Δp = −p_m. Module 2 (row 2,1,4,3): proximal right
-    // high (−p_m), distal left high (+p_m). κ = K_b·Δp, angle = κ·l.
+    // At t = 0 paths 1 and 4 are at p_m = 25 psi (Fig 2.9). In the default layout
+    // chambers 1, 2 are on the right and 3, 4 on the left. Module 1 (row 3,2,1,4):
+    // chambers 3 and 4, both left, are high, Δp = +p_m. Module 2 (row 2,1,4,3):
+    // chamber 3, left-proximal, is high (+p_m), chamber 2, right-distal (−p_m).
+    // κ = K_b·Δp, angle = κ·l.
     let q = 0.058e-3 * 25.0 * 6894.757 * l;
-    let want: Vec<f64> = [vec![-q; 2 * k], vec![-q; k], vec![q; k]].concat();
+    let want: Vec<f64> = [vec![q; 2 * k], vec![q; k], vec![-q; k]].concat();
     for (i, w) in want.iter().enumerate() {
         let got = rows[0][1 + i];
         assert!((got - w).abs() < 1e-6, "{} = {got}, want {w}", head[1 + i]);
