@@ -410,15 +410,13 @@ impl Doc {
     fn skeleton(&mut self, inst: &Instance) -> Skeleton {
         let chain = &inst.chain;
         let rest = local_rotations(chain, &inst.start_angles);
-        let mut links: Vec<Index<scene::Node>> = Vec::new();
         // Built head first, so each node's child already exists.
         let mut child: Option<Index<scene::Node>> = None;
-        let mut made = Vec::new();
+        let mut links = Vec::new();
         for (i, l) in chain.links.iter().enumerate().rev() {
             let (t, r) = if i == 0 {
-                let (p, q) = inst.root_pose;
-                let q0 = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]));
-                (Vector3::new(p[0], p[1], p[2]), q0 * rest[0])
+                let p = inst.root_pose.0;
+                (Vector3::new(p[0], p[1], p[2]), root_rotation(inst) * rest[0])
             } else {
                 (Vector3::new(chain.links[i - 1].length, 0.0, 0.0), rest[i])
             };
@@ -429,11 +427,10 @@ impl Doc {
                 children: child.map(|c| vec![c]),
                 ..Default::default()
             });
-            made.push(idx);
+            links.push(idx);
             child = Some(idx);
         }
-        made.reverse();
-        links.extend(made);
+        links.reverse();
         // The chain's world is Z-up; glTF's is Y-up: a quarter turn about x.
         let up = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), -FRAC_PI_2);
         let robot = self.node(scene::Node {
@@ -658,12 +655,7 @@ impl Doc {
             for &l in &jointed {
                 let mut out: Vec<f32> = Vec::with_capacity(4 * poses.len());
                 for pose in &poses {
-                    let r = if l == 0 {
-                        let q = inst.root_pose.1;
-                        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3])) * pose[0]
-                    } else {
-                        pose[l]
-                    };
+                    let r = if l == 0 { root_rotation(inst) * pose[0] } else { pose[l] };
                     out.extend(quat(&r));
                 }
                 let output = self.floats(&out, accessor::Type::Vec4, 4, false);
@@ -730,6 +722,12 @@ impl Doc {
         };
         glb.to_vec().expect("a glb writes to memory")
     }
+}
+
+/// Where the simulators turn the chain's root (the arm hangs from its base).
+fn root_rotation(inst: &Instance) -> UnitQuaternion<f64> {
+    let q = inst.root_pose.1;
+    UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q[0], q[1], q[2], q[3]))
 }
 
 /// A placement's map from mm to metres.

@@ -129,7 +129,7 @@ fn firmware(inst: &Instance) -> Option<Firmware> {
         ("table samples per period".into(), fw.samples.to_string()),
         ("Serial".into(), format!("{} baud", fw.baud)),
     ];
-    let (what, channel, pin_names, rows, table_bytes) = match &d.body {
+    let (what, channel, pin_names, rows) = match &d.body {
         Body::Arm(a) => {
             let rows: Vec<PinRow> = (0..a.cables * a.sections)
                 .map(|k| PinRow {
@@ -137,9 +137,7 @@ fn firmware(inst: &Instance) -> Option<Firmware> {
                     pins: vec![pins(&fw.step_pins, k), pins(&fw.dir_pins, k)],
                 })
                 .collect();
-            // One int32 step target per cable and sample.
-            let bytes = rows.len() * fw.samples * 4;
-            ("Stepper firmware for the cables", "cable", vec!["STEP pin", "DIR pin"], rows, bytes)
+            ("Stepper firmware for the cables", "cable", vec!["STEP pin", "DIR pin"], rows)
         }
         _ => {
             let n = inst.drive.as_ref().map_or(0, |dr| dr.channels());
@@ -153,18 +151,12 @@ fn firmware(inst: &Instance) -> Option<Firmware> {
                 facts.push(("pressure limit".into(), format!("{:.1} kPa", max / 1e3)));
             }
             facts.push(("sensor".into(), fw.sensor.clone()));
-            // Forward and backward tables of uint16 ADC counts per channel and sample.
-            let bytes = 2 * n * fw.samples * 2;
-            (
-                "Pressure-control firmware (PID per air path)",
-                "air path",
-                vec!["valve pin (PWM)", "sensor pin"],
-                rows,
-                bytes,
-            )
+            ("Pressure-control firmware (PID per air path)", "air path", vec!["valve pin (PWM)", "sensor pin"], rows)
         }
     };
-    facts.push(("tables in flash (PROGMEM)".into(), format!("{table_bytes} bytes")));
+    if let Some(bytes) = table_bytes(inst) {
+        facts.push(("tables in flash (PROGMEM)".into(), format!("{bytes} bytes")));
+    }
     if let Some(total) = flash_estimate(inst) {
         facts.push((
             "flash estimate (program and tables)".into(),
@@ -184,15 +176,23 @@ fn firmware(inst: &Instance) -> Option<Firmware> {
 const PROGRAM_FLASH_PNEUMATIC: usize = 11_872;
 const PROGRAM_FLASH_ARM: usize = 7_624;
 
-/// The firmware's flash, bytes: its program plus its tables (forward and backward
-/// uint16 ADC counts per path and sample, or one int32 step target per cable and
-/// sample).
-pub fn flash_estimate(inst: &Instance) -> Option<usize> {
+/// The bytes of the firmware's tables: forward and backward uint16 ADC counts per
+/// path and sample, or one int32 step target per cable and sample.
+fn table_bytes(inst: &Instance) -> Option<usize> {
     let fw = inst.design.firmware.as_ref()?;
     match &inst.design.body {
-        Body::Arm(a) => Some(PROGRAM_FLASH_ARM + a.cables * a.sections * fw.samples * 4),
-        _ => inst.drive.as_ref().map(|dr| PROGRAM_FLASH_PNEUMATIC + 2 * dr.channels() * fw.samples * 2),
+        Body::Arm(a) => Some(a.cables * a.sections * fw.samples * 4),
+        _ => inst.drive.as_ref().map(|dr| 2 * dr.channels() * fw.samples * 2),
     }
+}
+
+/// The firmware's flash, bytes: its program plus its tables.
+pub fn flash_estimate(inst: &Instance) -> Option<usize> {
+    let program = match inst.design.body {
+        Body::Arm(_) => PROGRAM_FLASH_ARM,
+        _ => PROGRAM_FLASH_PNEUMATIC,
+    };
+    table_bytes(inst).map(|t| program + t)
 }
 
 /// A Mega 2560 pin as the sketch writes it (A0 is pin 54).
