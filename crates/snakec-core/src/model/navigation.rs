@@ -23,7 +23,7 @@
 //! - the episode ends when the COM comes within 0.03 m of the target or after 150 s;
 //! - the back-step map f(a) = (b_a1, b_a2, −c) (§4.2.3).
 
-use super::serpentine::{self, DesignCurvature, PressureLaw, Serpentine};
+use super::serpentine::{self, DesignCurvature, Params, PressureCoupling, PressureLaw, Serpentine, SimSnapshot, State};
 use super::waveform::{action_biases, bias_ramp, Drive, PressureDrive};
 use super::Instance;
 use crate::design::{Body, WaveKind};
@@ -86,15 +86,18 @@ pub struct StepResult {
     pub success: bool,
 }
 
-/// The drive of one actuation period (eq 4.9): the wave, and the bias ramp from b_pre
-/// to b that starts at t0. The wave runs on absolute time; since every simulated period
-/// starts at a multiple of T (an episode ends at a success), that is eq 4.9's t_r.
+/// The drive of one actuation period (eq 4.9): the wave (reversed for c = −1), and the
+/// bias ramp from b_pre to b that starts at t0, all times the plant's pressure gain. The
+/// wave runs on absolute time; since every simulated period starts at a multiple of T
+/// (an episode ends at a success), that is eq 4.9's t_r.
 #[derive(Clone, Debug)]
 struct Period {
     wave: PressureDrive,
+    reversed: bool,
     t0: f64,
     b_pre: [f64; 4],
     b: [f64; 4],
+    gain: f64,
 }
 
 impl Period {
@@ -105,10 +108,103 @@ impl Period {
         let period = self.wave.period;
         let tr = (t - self.t0).clamp(0.0, period);
         for k in 0..4 {
-            p[k] = self.wave.base(k + 1, t) + bias_ramp(self.b_pre[k], self.b[k], tr, period);
-            pd[k] = self.wave.base_rate(k + 1, t) + (self.b[k] - self.b_pre[k]) / period;
+            p[k] = self.gain * (self.wave.base(k + 1, t) + bias_ramp(self.b_pre[k], self.b[k], tr, period));
+            pd[k] = self.gain * (self.wave.base_rate(k + 1, t) + (self.b[k] - self.b_pre[k]) / period);
         }
     }
+}
+
+/// A plant that differs from the design's model: each field multiplies the nominal
+/// value (1 is nominal). K_b and the pressure gain both scale κ = K_b·Δp, so in this
+/// model they are one perturbation seen from two sides (a test holds them equal).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mismatch {
+    pub mu_f: f64,
+    pub mu_b: f64,
+    pub mu_t: f64,
+    pub k_b: f64,
+    /// The actuation period T (the controller still acts once per period).
+    pub period: f64,
+    /// Chamber pressure over commanded pressure (a regulator's or sensor's gain).
+    pub gain: f64,
+}
+
+impl Default for Mismatch {
+    fn default() -> Self {
+        Mismatch { mu_f: 1.0, mu_b: 1.0, mu_t: 1.0, k_b: 1.0, period: 1.0, gain: 1.0 }
+    }
+}
+
+/// One parameter a [`Mismatch`] perturbs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Parameter {
+    MuF,
+    MuB,
+    MuT,
+    KB,
+    Period,
+    Gain,
+}
+
+impl Parameter {
+    pub const ALL: [Parameter; 6] =
+        [Parameter::MuF, Parameter::MuB, Parameter::MuT, Parameter::KB, Parameter::Period, Parameter::Gain];
+
+    /// The name tables and the CLI use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Parameter::MuF => "mu_f",
+            Parameter::MuB => "mu_b",
+            Parameter::MuT => "mu_t",
+            Parameter::KB => "k_b",
+            Parameter::Period => "period",
+            Parameter::Gain => "gain",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Parameter> {
+        Parameter::ALL.into_iter().find(|p| p.name() == name)
+    }
+}
+
+impl Mismatch {
+    /// The nominal plant with one parameter multiplied by `factor`.
+    pub fn of(p: Parameter, factor: f64) -> Mismatch {
+        let mut m = Mismatch::default();
+        *m.field(p) = factor;
+        m
+    }
+
+    fn field(&mut self, p: Parameter) -> &mut f64 {
+        match p {
+            Parameter::MuF => &mut self.mu_f,
+            Parameter::MuB => &mut self.mu_b,
+            Parameter::MuT => &mut self.mu_t,
+            Parameter::KB => &mut self.k_b,
+            Parameter::Period => &mut self.period,
+            Parameter::Gain => &mut self.gain,
+        }
+    }
+}
+
+/// The design's own model, which a [`Mismatch`] perturbs.
+struct Nominal {
+    params: Params,
+    coupling: PressureCoupling,
+    drive: PressureDrive,
+}
+
+/// An environment's episode so far: restoring it into the same environment continues
+/// the episode bit for bit ([`NavEnv::restore`]).
+#[derive(Clone, Debug)]
+pub struct NavSnapshot {
+    sim: SimSnapshot,
+    current: Period,
+    hist: [[f64; 2]; 2],
+    dl0: f64,
+    done: bool,
+    start: [f64; 2],
+    target: [f64; 2],
 }
 
 fn wrap(a: f64) -> f64 {
@@ -126,7 +222,9 @@ pub struct NavEnv {
     /// The design's simulator; its pressure law is replaced at every step.
     pub sim: Serpentine<DesignCurvature>,
     pub target: [f64; 2],
-    /// The design's unbiased drive: what c = +1 plays.
+    nominal: Nominal,
+    mismatch: Mismatch,
+    /// The (plant's) unbiased drive: what c = +1 plays.
     drive: PressureDrive,
     /// b_m of eq 4.10, Pa.
     max_bias: f64,
@@ -171,11 +269,17 @@ impl NavEnv {
             .ok_or_else(|| format!("{}: the design has no air-path map to turn pressures into curvature", d.name))?;
         let headroom = d.firmware.as_ref().and_then(|f| f.max_pressure).map_or(f64::INFINITY, |m| m - drive.amplitude);
         let max_bias = (0.5 * drive.amplitude).min(headroom).max(0.0);
-        let current = Period { wave: drive.clone(), t0: 0.0, b_pre: [0.0; 4], b: [0.0; 4] };
+        let DesignCurvature::Pressure(pn) = &sim.curvature else {
+            return Err(format!("{}: the design's body is not driven by pressures", d.name));
+        };
+        let nominal = Nominal { params: sim.params, coupling: pn.coupling.clone(), drive: drive.clone() };
+        let current = Period { wave: drive.clone(), reversed: false, t0: 0.0, b_pre: [0.0; 4], b: [0.0; 4], gain: 1.0 };
         let mut env = NavEnv {
             settings,
             sim,
             target: [0.0, 0.5],
+            nominal,
+            mismatch: Mismatch::default(),
             drive,
             max_bias,
             current,
@@ -198,6 +302,75 @@ impl NavEnv {
         self.drive.period
     }
 
+    /// The plant's departure from the design's model.
+    pub fn mismatch(&self) -> Mismatch {
+        self.mismatch
+    }
+
+    /// Makes this environment a perturbed plant (or, with the default, the design's
+    /// model again); call [`reset`](Self::reset) next.
+    pub fn set_mismatch(&mut self, m: Mismatch) {
+        let n = &self.nominal;
+        let params = Params {
+            mu_f: n.params.mu_f * m.mu_f,
+            mu_b: n.params.mu_b * m.mu_b,
+            mu_t: n.params.mu_t * m.mu_t,
+            period: n.params.period * m.period,
+            ..n.params
+        };
+        self.drive = PressureDrive { period: n.drive.period * m.period, ..n.drive.clone() };
+        if let DesignCurvature::Pressure(pn) = &mut self.sim.curvature {
+            pn.coupling = n.coupling.scaled(m.k_b);
+        }
+        self.sim.set_params(params);
+        self.mismatch = m;
+    }
+
+    /// The episode so far.
+    pub fn snapshot(&self) -> NavSnapshot {
+        NavSnapshot {
+            sim: self.sim.snapshot(),
+            current: self.current.clone(),
+            hist: self.hist,
+            dl0: self.dl0,
+            done: self.done,
+            start: self.start,
+            target: self.target,
+        }
+    }
+
+    /// Continues an episode from a snapshot of this environment (or of one built the
+    /// same way), bit for bit.
+    pub fn restore(&mut self, s: &NavSnapshot) {
+        self.sim.restore(&s.sim);
+        self.current = s.current.clone();
+        self.install();
+        self.hist = s.hist;
+        self.dl0 = s.dl0;
+        self.done = s.done;
+        self.start = s.start;
+        self.target = s.target;
+    }
+
+    /// Takes over another environment's episode at a period boundary, as a planner's
+    /// model of that plant: the COM state, the last action and the task, with this
+    /// environment's own resolution, drive and parameters. The clock is this model's:
+    /// the plant's period count times this period, so the wave's phase agrees.
+    pub fn sync(&mut self, plant: &NavEnv) {
+        let t = (plant.time() / plant.period()).round() * self.period();
+        self.sim.start_from(State { t, ..plant.sim.state });
+        let reversed = plant.current.reversed;
+        let wave = if reversed { self.drive.reversed() } else { self.drive.clone() };
+        let (b_pre, b) = (plant.current.b_pre, plant.current.b);
+        self.current = Period { wave, reversed, t0: t - self.period(), b_pre, b, gain: self.mismatch.gain };
+        self.install();
+        self.hist = plant.hist;
+        self.dl0 = plant.dl0;
+        self.done = false;
+        self.start = plant.start;
+        self.target = plant.target;
+    }
+
     /// Path pressures of the current period's drive at time t, Pa.
     pub fn pressures(&self, t: f64) -> [f64; 4] {
         let (mut p, mut pd) = ([0.0; 4], [0.0; 4]);
@@ -217,7 +390,8 @@ impl NavEnv {
     /// Starts an episode: COM at the origin heading along +X, the static shape of t = 0
     /// with zero biases and c = +1, zero action history, and the given target.
     pub fn reset(&mut self, target: [f64; 2]) -> [f64; 7] {
-        self.current = Period { wave: self.drive.clone(), t0: 0.0, b_pre: [0.0; 4], b: [0.0; 4] };
+        let gain = self.mismatch.gain;
+        self.current = Period { wave: self.drive.clone(), reversed: false, t0: 0.0, b_pre: [0.0; 4], b: [0.0; 4], gain };
         self.install();
         self.sim.reset(0.0, 0.0, 0.0, 0.0);
         self.target = target;
@@ -258,13 +432,25 @@ impl NavEnv {
         self.sim.state.t
     }
 
+    /// Whether the episode has ended.
+    pub fn done(&self) -> bool {
+        self.done
+    }
+
     /// Applies one action for one period (or until the target is reached).
     pub fn step(&mut self, a: Action) -> StepResult {
+        self.step_observed(a, |_| {})
+    }
+
+    /// [`step`](Self::step), calling `seen` with the COM state after every simulator step.
+    pub fn step_observed(&mut self, a: Action, mut seen: impl FnMut(&State)) -> StepResult {
         let bm = self.max_bias;
         let (b1, b2) = (a.b1.clamp(-bm, bm), a.b2.clamp(-bm, bm));
-        let wave = if a.c >= 0.0 { self.drive.clone() } else { self.drive.reversed() };
+        let reversed = a.c < 0.0;
+        let wave = if reversed { self.drive.reversed() } else { self.drive.clone() };
         let b_pre = self.current.b;
-        self.current = Period { wave, t0: self.sim.state.t, b_pre, b: action_biases(b1, b2) };
+        let (t0, gain) = (self.sim.state.t, self.mismatch.gain);
+        self.current = Period { wave, reversed, t0, b_pre, b: action_biases(b1, b2), gain };
         self.install();
         // The drive changed at t: the cached quasi-static solution there is stale.
         self.sim.invalidate();
@@ -273,6 +459,7 @@ impl NavEnv {
         if !self.done {
             for _ in 0..self.settings.steps_per_period {
                 self.sim.step(dt);
+                seen(&self.sim.state);
                 if self.distance() <= self.settings.target_radius {
                     success = true;
                     break;

@@ -205,6 +205,11 @@ impl PressureCoupling {
         PressureCoupling { paths, c }
     }
 
+    /// The same body with K_b multiplied by f (κ is linear in K_b).
+    pub fn scaled(&self, f: f64) -> PressureCoupling {
+        PressureCoupling { paths: self.paths, c: self.c.iter().map(|c| c * f).collect() }
+    }
+
     /// κ and κ_t of every element from the path pressures and their rates.
     pub fn apply(&self, p: &[f64], pdot: &[f64], kappa: &mut [f64], kdot: &mut [f64]) {
         for (e, row) in self.c.chunks_exact(self.paths).enumerate() {
@@ -297,6 +302,16 @@ struct Shape {
     j_shape: f64,
 }
 
+/// Everything a [`Serpentine`] carries from one step to the next (the shape is
+/// recomputed from t before every use): restoring it continues the run bit for bit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimSnapshot {
+    pub state: State,
+    qs_cache: Option<(f64, [f64; 3])>,
+    prev_z: Option<[f64; 3]>,
+    prev_step: Option<Prev>,
+}
+
 /// The serpentine simulator of one body.
 pub struct Serpentine<C: Curvature> {
     pub params: Params,
@@ -327,7 +342,7 @@ enum Step {
 }
 
 /// The lab-frame state one step back, for BDF2.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Prev {
     dt: f64,
     x: f64,
@@ -430,6 +445,35 @@ impl<C: Curvature> Serpentine<C> {
     pub fn invalidate(&mut self) {
         self.qs_cache = None;
         self.prev_z = None;
+    }
+
+    /// The run's state, to [`restore`](Self::restore) later.
+    pub fn snapshot(&self) -> SimSnapshot {
+        SimSnapshot { state: self.state, qs_cache: self.qs_cache, prev_z: self.prev_z, prev_step: self.prev_step }
+    }
+
+    /// Continues from a snapshot of this simulator, exactly as the run it was taken from.
+    pub fn restore(&mut self, s: &SimSnapshot) {
+        self.state = s.state;
+        self.qs_cache = s.qs_cache;
+        self.prev_z = s.prev_z;
+        self.prev_step = s.prev_step;
+    }
+
+    /// Takes the state of another body (a different resolution, say) as the start of a
+    /// run: the COM state only, without this body's solver history.
+    pub fn start_from(&mut self, state: State) {
+        self.state = state;
+        self.qs_cache = None;
+        self.prev_z = None;
+        self.prev_step = None;
+    }
+
+    /// Replaces the friction and inertia parameters (e.g. a perturbed plant).
+    pub fn set_params(&mut self, params: Params) {
+        self.params = params;
+        self.delta = params.delta_rel * params.length / params.period;
+        self.invalidate();
     }
 
     /// Body length per element.

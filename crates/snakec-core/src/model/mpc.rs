@@ -1,0 +1,256 @@
+//! Model-predictive navigation: a controller for the chapter 4 task that plans on
+//! snakec's own simulator instead of learning.
+//!
+//! Every period the planner copies the plant's episode into a pool of coarse models of
+//! the design ([`NavEnv::sync`]: 36 elements and 40 steps per period by default, whose
+//! displacement stays within 1 % of the default resolution; a test holds that), rolls
+//! every candidate action out on its own copy for `horizon` periods, and plays the
+//! first period of the best. A candidate is one eq 4.10 action held over the horizon:
+//! holding is what a period-long action means to the robot, and it keeps the search
+//! three-dimensional whatever the horizon. The score is the rollout's return under the
+//! task's own reward (eq 4.13–4.14: distance, deflection and the success reward), so the
+//! planner optimises what the learners are trained on.
+//!
+//! Candidates ([`Candidates`]): a grid over (b_a1, b_a2) for both wave directions,
+//! random shooting, or the cross-entropy method. Random candidates always include the
+//! previous action (a warm start). The rollouts run in parallel (rayon); the draws are
+//! made before them, from one seeded generator, so decisions do not depend on the
+//! thread count.
+
+use super::navigation::{Action, NavEnv, NavSettings};
+use super::Instance;
+use rand::rngs::Xoshiro256PlusPlus;
+use rand::{RngExt, SeedableRng};
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+
+/// How the planner proposes actions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Candidates {
+    /// (b_a1, b_a2) on a k × k grid over [−b_m, b_m]², each with c = ±1: 2k² actions.
+    Grid { per_axis: usize },
+    /// The previous action and n − 1 uniform draws (c = ±1 with even odds).
+    Random { n: usize },
+    /// The cross-entropy method: rounds of n draws from a Gaussian over (b_a1, b_a2)
+    /// and a coin for c, refitted to the best `elites`; the first round is centred on
+    /// the previous action.
+    Cem { n: usize, elites: usize, iterations: usize },
+}
+
+impl Candidates {
+    /// Rollouts per round (the size of the model pool).
+    fn round_size(self) -> usize {
+        match self {
+            Candidates::Grid { per_axis } => 2 * per_axis.max(1).pow(2),
+            Candidates::Random { n } | Candidates::Cem { n, .. } => n.max(1),
+        }
+    }
+
+    /// Rollouts per decision.
+    pub fn per_decision(self) -> usize {
+        match self {
+            Candidates::Cem { n, iterations, .. } => n.max(1) * iterations.max(1),
+            c => c.round_size(),
+        }
+    }
+
+    /// The name the CLI and the tables use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Candidates::Grid { .. } => "grid",
+            Candidates::Random { .. } => "random",
+            Candidates::Cem { .. } => "cem",
+        }
+    }
+}
+
+/// The planner's settings; `Default` is the configuration docs/rl.md reports.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MpcSettings {
+    pub candidates: Candidates,
+    /// Periods each candidate is rolled out for.
+    pub horizon: usize,
+    /// Discount of the rollout return per period.
+    pub discount: f64,
+    /// w1 and w2 of eq 4.13 in the planner's score. The task's own (−0.15, −1) favour
+    /// facing the target over closing on it: planned with them, the robot arrives at
+    /// about 0.022 m/s; with (−1, −0.3) at about 0.032 (docs/rl.md).
+    pub w1: f64,
+    pub w2: f64,
+    pub seed: u64,
+    /// Resolution of the planning model: body elements and steps per period.
+    pub model_elements: usize,
+    pub model_steps: usize,
+}
+
+impl Default for MpcSettings {
+    fn default() -> Self {
+        MpcSettings {
+            candidates: Candidates::Grid { per_axis: 3 },
+            horizon: 3,
+            discount: 1.0,
+            w1: -1.0,
+            w2: -0.3,
+            seed: 0,
+            model_elements: 36,
+            model_steps: 40,
+        }
+    }
+}
+
+/// The planner: the design's coarse models and the generator of its draws.
+pub struct Mpc {
+    pub settings: MpcSettings,
+    models: Vec<NavEnv>,
+    rng: Xoshiro256PlusPlus,
+    last: Action,
+    /// Model periods simulated so far (the planning cost, machine-independent).
+    pub model_periods: u64,
+}
+
+impl Mpc {
+    /// The planner of a design, for the task `task` (its reward and target radius; its
+    /// resolution is replaced by the model's).
+    pub fn new(inst: &Instance, settings: MpcSettings, task: &NavSettings) -> Result<Mpc, String> {
+        if settings.horizon == 0 {
+            return Err("the planning horizon must be at least one period".into());
+        }
+        if let Candidates::Cem { n, elites, .. } = settings.candidates {
+            if elites == 0 || elites > n {
+                return Err(format!("the cross-entropy method needs 1..={n} elites, not {elites}"));
+            }
+        }
+        let model = NavSettings {
+            elements: settings.model_elements,
+            steps_per_period: settings.model_steps,
+            // The model's clock never ends an episode: the plant's does.
+            time_limit: f64::INFINITY,
+            w1: settings.w1,
+            w2: settings.w2,
+            ..task.clone()
+        };
+        let models = (0..settings.candidates.round_size())
+            .map(|_| NavEnv::from_instance(inst, model.clone()))
+            .collect::<Result<_, _>>()?;
+        Ok(Mpc {
+            settings,
+            models,
+            rng: Xoshiro256PlusPlus::seed_from_u64(settings.seed),
+            last: Action { b1: 0.0, b2: 0.0, c: 1.0 },
+            model_periods: 0,
+        })
+    }
+
+    /// Starts an episode: the generator restarts from `seed`, the warm start from rest.
+    pub fn begin(&mut self, seed: u64) {
+        self.settings.seed = seed;
+        self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+        self.last = Action { b1: 0.0, b2: 0.0, c: 1.0 };
+    }
+
+    /// b_m of the model, Pa.
+    fn max_bias(&self) -> f64 {
+        self.models[0].max_bias()
+    }
+
+    /// The action for the plant's next period.
+    pub fn act(&mut self, plant: &NavEnv) -> Action {
+        let bm = self.max_bias();
+        let best = match self.settings.candidates {
+            Candidates::Grid { per_axis } => {
+                let k = per_axis.max(1);
+                let axis = |i: usize| if k == 1 { 0.0 } else { bm * (2.0 * i as f64 / (k - 1) as f64 - 1.0) };
+                let cands: Vec<Action> = (0..2 * k * k)
+                    .map(|j| Action { b1: axis(j / k % k), b2: axis(j % k), c: if j < k * k { 1.0 } else { -1.0 } })
+                    .collect();
+                self.best_of(plant, &cands).0
+            }
+            Candidates::Random { n } => {
+                let mut cands = vec![self.last];
+                cands.extend((1..n.max(1)).map(|_| self.uniform(bm)));
+                self.best_of(plant, &cands).0
+            }
+            Candidates::Cem { n, elites, iterations } => self.cem(plant, n, elites, iterations, bm),
+        };
+        self.last = best;
+        best
+    }
+
+    fn uniform(&mut self, bm: f64) -> Action {
+        let b1 = self.rng.random_range(-bm..=bm);
+        let b2 = self.rng.random_range(-bm..=bm);
+        Action { b1, b2, c: if self.rng.random_bool(0.5) { 1.0 } else { -1.0 } }
+    }
+
+    fn cem(&mut self, plant: &NavEnv, n: usize, elites: usize, iterations: usize, bm: f64) -> Action {
+        let (mut mean, mut sd, mut p_fwd) = ([self.last.b1, self.last.b2], [bm; 2], 0.5);
+        let mut best = (self.last, f64::NEG_INFINITY);
+        for _ in 0..iterations.max(1) {
+            let cands: Vec<Action> = (0..n.max(1))
+                .map(|_| {
+                    let mut draw = |m: f64, s: f64| {
+                        let z: f64 = Normal::new(0.0, 1.0).map_or(0.0, |d| d.sample(&mut self.rng));
+                        (m + s * z).clamp(-bm, bm)
+                    };
+                    let (b1, b2) = (draw(mean[0], sd[0]), draw(mean[1], sd[1]));
+                    Action { b1, b2, c: if self.rng.random_bool(p_fwd) { 1.0 } else { -1.0 } }
+                })
+                .collect();
+            let (_, scores) = self.best_of(plant, &cands);
+            let mut order: Vec<usize> = (0..cands.len()).collect();
+            // Best first; ties keep the draw order, so the choice is deterministic.
+            order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
+            if scores[order[0]] > best.1 {
+                best = (cands[order[0]], scores[order[0]]);
+            }
+            let elite: Vec<Action> = order[..elites.min(order.len())].iter().map(|&i| cands[i]).collect();
+            let e = elite.len() as f64;
+            for (k, get) in [|a: &Action| a.b1, |a: &Action| a.b2].iter().enumerate() {
+                let m = elite.iter().map(get).sum::<f64>() / e;
+                let v = elite.iter().map(|a| (get(a) - m).powi(2)).sum::<f64>() / e;
+                mean[k] = m;
+                // A floor keeps the search alive (5 % of b_m).
+                sd[k] = v.sqrt().max(0.05 * bm);
+            }
+            p_fwd = (elite.iter().filter(|a| a.c >= 0.0).count() as f64 / e).clamp(0.05, 0.95);
+        }
+        best.0
+    }
+
+    /// The best candidate (the first of equals) and every candidate's score.
+    fn best_of(&mut self, plant: &NavEnv, cands: &[Action]) -> (Action, Vec<f64>) {
+        let (horizon, discount) = (self.settings.horizon, self.settings.discount);
+        let scores: Vec<(f64, u64)> = self
+            .models
+            .par_iter_mut()
+            .zip(cands.par_iter())
+            .map(|(m, &a)| rollout(m, plant, a, horizon, discount))
+            .collect();
+        self.model_periods += scores.iter().map(|s| s.1).sum::<u64>();
+        let scores: Vec<f64> = scores.into_iter().map(|s| s.0).collect();
+        let mut best = 0;
+        for (i, s) in scores.iter().enumerate() {
+            if *s > scores[best] {
+                best = i;
+            }
+        }
+        (cands[best], scores)
+    }
+}
+
+/// The discounted return of holding `a` for `horizon` periods from the plant's state,
+/// and the periods simulated.
+fn rollout(model: &mut NavEnv, plant: &NavEnv, a: Action, horizon: usize, discount: f64) -> (f64, u64) {
+    model.sync(plant);
+    let (mut ret, mut w, mut periods) = (0.0, 1.0, 0);
+    for _ in 0..horizon {
+        let r = model.step(a);
+        periods += 1;
+        ret += w * r.reward;
+        w *= discount;
+        if r.done {
+            break;
+        }
+    }
+    (ret, periods)
+}
