@@ -42,7 +42,8 @@ fn main() {
             Candidates::Cem { n: 20, elites: 5, iterations: 3 },
         ],
     };
-    let hs: Vec<usize> = std::env::var("H").map(|h| h.split(',').map(|x| x.parse().unwrap()).collect()).unwrap_or(vec![1, 3, 5]);
+    let hs: Vec<usize> =
+        std::env::var("H").map(|h| h.split(',').map(|x| x.parse().unwrap()).collect()).unwrap_or(vec![1, 3, 5]);
     for horizon in hs {
         for &c in &sets {
             let mut s = MpcSettings { candidates: c, horizon, ..MpcSettings::default() };
@@ -59,7 +60,14 @@ fn main() {
             }
             let mut mpc = Mpc::new(&inst, s, &task).expect("planner");
             let t0 = Instant::now();
-            let eps = evaluation::evaluate(&mut plant, &mut mpc as &mut dyn Controller, &targets, &seeds, Mismatch::default(), &|_| {});
+            let eps = evaluation::evaluate(
+                &mut plant,
+                &mut mpc as &mut dyn Controller,
+                &targets,
+                &seeds,
+                Mismatch::default(),
+                &|_| {},
+            );
             let wall = t0.elapsed().as_secs_f64();
             let sc = evaluation::score(&eps);
             let steps: usize = eps.iter().map(|e| e.steps).sum();

@@ -26,7 +26,11 @@ fn plant(inst: &Instance) -> NavEnv {
 /// A fixed, turning action sequence in both wave directions.
 fn actions(bm: f64) -> Vec<Action> {
     (0..6)
-        .map(|i| Action { b1: bm * (0.7 - 0.3 * i as f64), b2: bm * (-0.5 + 0.2 * i as f64), c: if i % 3 == 2 { -1.0 } else { 1.0 } })
+        .map(|i| Action {
+            b1: bm * (0.7 - 0.3 * i as f64),
+            b2: bm * (-0.5 + 0.2 * i as f64),
+            c: if i % 3 == 2 { -1.0 } else { 1.0 },
+        })
         .collect()
 }
 
@@ -157,7 +161,8 @@ fn every_perturbed_parameter_changes_the_trajectory() {
     let mut seen = Vec::new();
     for p in Parameter::ALL {
         let moved = run(Mismatch::of(p, 1.2));
-        let dist = nominal.iter().zip(&moved).map(|(a, b)| (a[0] - b[0]).abs() + (a[1] - b[1]).abs()).fold(0.0, f64::max);
+        let dist =
+            nominal.iter().zip(&moved).map(|(a, b)| (a[0] - b[0]).abs() + (a[1] - b[1]).abs()).fold(0.0, f64::max);
         assert!(dist > 1e-3, "{}: the trajectory moved only {dist} m", p.name());
         seen.push((p, moved));
     }
@@ -182,7 +187,8 @@ fn the_protocol_scores_as_documented() {
     // Random actions rarely arrive: failures count at t_ep = 150 s.
     let inst = nav2023();
     let mut env = NavEnv::from_instance(&inst, NavSettings { time_limit: 20.0, ..NavSettings::default() }).unwrap();
-    let eps = evaluation::evaluate(&mut env, &mut RandomPolicy::new(), &targets[..2], &[0], Mismatch::default(), &|_| {});
+    let eps =
+        evaluation::evaluate(&mut env, &mut RandomPolicy::new(), &targets[..2], &[0], Mismatch::default(), &|_| {});
     let s = evaluation::score(&eps);
     for e in &eps {
         if !e.success {

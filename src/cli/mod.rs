@@ -4,8 +4,10 @@
 mod build;
 mod check;
 mod completions;
+mod evaluate;
 mod explain;
 mod man;
+mod navigate;
 mod schema;
 mod simulate;
 mod sweep;
@@ -51,6 +53,10 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Sweep numeric design fields over a grid and write metrics as CSV
     Sweep(sweep::SweepArgs),
+    /// Drive a planar design to a target with the model-predictive planner (chapter 4's task)
+    Navigate(navigate::NavigateArgs),
+    /// Score controllers with the Table 4.1 protocol, on the nominal plant or perturbed ones
+    Evaluate(evaluate::EvaluateArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell)
     Completions(completions::CompletionsArgs),
     /// Write the man pages (snakec.1 and one per subcommand)
@@ -77,6 +83,8 @@ pub fn run(args: Args) -> i32 {
         Command::Explain(a) => explain::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Navigate(a) => navigate::run(a),
+        Command::Evaluate(a) => evaluate::run(a),
         Command::Completions(a) => completions::run(a),
         Command::Man(a) => man::run(a),
     };

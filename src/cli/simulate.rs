@@ -92,7 +92,7 @@ fn default_csv(design: &std::path::Path) -> std::path::PathBuf {
 }
 
 /// Writes the trajectory, its plot and its summary, creating folders as needed.
-fn write_all(files: &[(&std::path::PathBuf, String)]) -> Result<(), Exit> {
+pub(crate) fn write_all(files: &[(&std::path::PathBuf, String)]) -> Result<(), Exit> {
     for (path, bytes) in files {
         if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| usage_error(format!("cannot create {}: {e}", dir.display())))?;

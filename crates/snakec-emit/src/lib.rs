@@ -16,6 +16,7 @@ pub mod manifest;
 pub mod meshes;
 pub mod mjcf;
 pub mod model_json;
+pub mod navigation;
 pub mod num;
 pub mod output;
 pub mod part_drawing;

@@ -170,9 +170,18 @@ impl Parameter {
 impl Mismatch {
     /// The nominal plant with one parameter multiplied by `factor`.
     pub fn of(p: Parameter, factor: f64) -> Mismatch {
-        let mut m = Mismatch::default();
-        *m.field(p) = factor;
-        m
+        Mismatch::default().with(p, factor)
+    }
+
+    /// This plant with parameter `p`'s factor set to `factor`.
+    pub fn with(mut self, p: Parameter, factor: f64) -> Mismatch {
+        *self.field(p) = factor;
+        self
+    }
+
+    /// Parameter `p`'s factor.
+    pub fn get(mut self, p: Parameter) -> f64 {
+        *self.field(p)
     }
 
     fn field(&mut self, p: Parameter) -> &mut f64 {
@@ -391,7 +400,8 @@ impl NavEnv {
     /// with zero biases and c = +1, zero action history, and the given target.
     pub fn reset(&mut self, target: [f64; 2]) -> [f64; 7] {
         let gain = self.mismatch.gain;
-        self.current = Period { wave: self.drive.clone(), reversed: false, t0: 0.0, b_pre: [0.0; 4], b: [0.0; 4], gain };
+        self.current =
+            Period { wave: self.drive.clone(), reversed: false, t0: 0.0, b_pre: [0.0; 4], b: [0.0; 4], gain };
         self.install();
         self.sim.reset(0.0, 0.0, 0.0, 0.0);
         self.target = target;

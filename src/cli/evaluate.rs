@@ -1,0 +1,237 @@
+//! `snakec evaluate FILE [--controller mpc|random ...] [--targets N] [--seeds S,...]
+//! [--mismatch P=F,... | --mismatch-levels L,...] [-o results.csv] [--markdown table.md]`:
+//! the Table 4.1 protocol ([`snakec_core::model::evaluation`]) for each controller, on
+//! the nominal plant or on plants that differ from the model the planner uses. Prints
+//! the table, and writes one CSV row per episode and, on request, the Markdown table.
+
+use super::navigate::{checked_instance, task_of, PlannerOpts};
+use super::{progress_bar, usage_error, DesignOpts, Exit};
+use snakec_core::model::evaluation::{self, Controller, Episode, RandomPolicy, Scores};
+use snakec_core::model::mpc::Mpc;
+use snakec_core::model::navigation::{Mismatch, NavEnv, Parameter};
+use std::fmt::Write;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct EvaluateArgs {
+    /// Design file (e.g. designs/nav2023.toml)
+    pub file: PathBuf,
+    /// A controller to score (repeatable): the model-predictive planner, or uniformly random actions
+    #[arg(long = "controller", value_enum, default_values = ["mpc"])]
+    pub controllers: Vec<ControllerKind>,
+    /// Targets drawn from the half ring (d in [0.3, 1] m, α in [0, π])
+    #[arg(long, default_value_t = 50)]
+    pub targets: usize,
+    /// Seed of the targets (the same set for every controller and seed)
+    #[arg(long, default_value_t = 2023)]
+    pub target_seed: u64,
+    /// Controller seeds, comma-separated; every seed meets every target
+    #[arg(long, value_delimiter = ',', default_values = ["0", "1", "2"])]
+    pub seeds: Vec<u64>,
+    /// One perturbed plant: factors on the nominal model, e.g. --mismatch mu_t=0.8,k_b=1.2
+    /// (mu_f, mu_b, mu_t, k_b, period, gain)
+    #[arg(long, value_delimiter = ',', value_name = "PARAM=FACTOR", conflicts_with = "mismatch_levels")]
+    pub mismatch: Vec<String>,
+    /// The robustness study: every parameter at 1 ± each level, one at a time, e.g. 0.1,0.2,0.3
+    #[arg(long, value_delimiter = ',', value_name = "LEVEL")]
+    pub mismatch_levels: Vec<f64>,
+    /// One CSV row per episode (default: <design file stem>-evaluate.csv in the current folder)
+    #[arg(short = 'o', long = "out")]
+    pub out: Option<PathBuf>,
+    /// Also write the results as a Markdown table
+    #[arg(long, value_name = "TABLE.md")]
+    pub markdown: Option<PathBuf>,
+    #[command(flatten)]
+    pub planner: PlannerOpts,
+    #[command(flatten)]
+    pub design: DesignOpts,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControllerKind {
+    Mpc,
+    Random,
+}
+
+impl ControllerKind {
+    fn name(self) -> &'static str {
+        match self {
+            ControllerKind::Mpc => "MPC",
+            ControllerKind::Random => "random",
+        }
+    }
+}
+
+/// Table 4.1 as printed (§4.2.3.3): (name, v_avg m/s, distance m/m, deflection rad, success %).
+const TABLE_4_1: [(&str, f64, f64, f64, f64); 4] = [
+    ("PPO", 0.0061, 0.6241, 0.4049, 64.44),
+    ("HER", 0.0080, 0.5202, 0.6702, 43.33),
+    ("DDPG", 0.0114, 0.3903, 0.3915, 61.11),
+    ("BER", 0.0169, 0.4002, 0.2920, 100.0),
+];
+
+fn parse_mismatch(items: &[String]) -> Result<Mismatch, String> {
+    let mut m = Mismatch::default();
+    for it in items {
+        let (p, f) = it.split_once('=').ok_or_else(|| format!("--mismatch `{it}`: expected PARAM=FACTOR"))?;
+        let names: Vec<&str> = Parameter::ALL.iter().map(|p| p.name()).collect();
+        let p = Parameter::from_name(p.trim())
+            .ok_or_else(|| format!("--mismatch `{it}`: unknown parameter; known: {}", names.join(", ")))?;
+        let f: f64 = f.trim().parse().map_err(|_| format!("--mismatch `{it}`: the factor is not a number"))?;
+        if !(f.is_finite() && f > 0.0) {
+            return Err(format!("--mismatch `{it}`: the factor must be positive"));
+        }
+        m = m.with(p, f);
+    }
+    Ok(m)
+}
+
+/// A plant's label: "nominal", or the factors that differ from 1.
+fn label(m: &Mismatch) -> String {
+    let parts: Vec<String> =
+        Parameter::ALL.iter().filter(|p| m.get(**p) != 1.0).map(|p| format!("{}×{}", p.name(), m.get(*p))).collect();
+    if parts.is_empty() {
+        "nominal".into()
+    } else {
+        parts.join(" ")
+    }
+}
+
+pub fn run(a: EvaluateArgs) -> Exit {
+    if a.targets == 0 || a.seeds.is_empty() {
+        return usage_error("--targets and --seeds must not be empty");
+    }
+    let settings = match a.planner.settings() {
+        Ok(s) => s,
+        Err(e) => return usage_error(e),
+    };
+    let plants: Vec<Mismatch> = if !a.mismatch_levels.is_empty() {
+        if let Some(l) = a.mismatch_levels.iter().find(|l| !(l.is_finite() && **l > 0.0 && **l < 1.0)) {
+            return usage_error(format!("--mismatch-levels: {l} is not a fraction in (0, 1)"));
+        }
+        let mut v = vec![Mismatch::default()];
+        for p in Parameter::ALL {
+            for l in &a.mismatch_levels {
+                v.push(Mismatch::of(p, 1.0 - l));
+                v.push(Mismatch::of(p, 1.0 + l));
+            }
+        }
+        v
+    } else {
+        match parse_mismatch(&a.mismatch) {
+            Ok(m) => vec![m],
+            Err(e) => return usage_error(e),
+        }
+    };
+    let inst = match checked_instance(&a.file, &a.design, "evaluated") {
+        Ok(i) => i,
+        Err(exit) => return exit,
+    };
+    let task = task_of(&inst);
+    let mut plant = match NavEnv::from_instance(&inst, task.clone()) {
+        Ok(p) => p,
+        Err(e) => return usage_error(format!("{e}; see docs/rl.md for what navigation needs")),
+    };
+    let mut mpc = None;
+    if a.controllers.contains(&ControllerKind::Mpc) {
+        match Mpc::new(&inst, settings, &task) {
+            Ok(m) => mpc = Some(m),
+            Err(e) => return usage_error(e),
+        }
+    }
+    let mut random = RandomPolicy::new();
+    let targets = evaluation::half_ring_targets(a.targets, a.target_seed);
+    let total = (plants.len() * a.controllers.len() * targets.len() * a.seeds.len()) as u64;
+    let bar = progress_bar(total, "episodes");
+    // (plant, controller, scores, planning seconds per step) and every episode.
+    let mut rows: Vec<(String, &'static str, Scores, f64)> = Vec::new();
+    let mut csv =
+        String::from("plant,controller,seed,target_x,target_y,success,time,v_avg,distance,deflection,steps,return\n");
+    for m in &plants {
+        for &c in &a.controllers {
+            let ctrl: &mut dyn Controller = match c {
+                ControllerKind::Mpc => mpc.as_mut().expect("built above"),
+                ControllerKind::Random => &mut random,
+            };
+            let t0 = std::time::Instant::now();
+            let eps = evaluation::evaluate(&mut plant, ctrl, &targets, &a.seeds, *m, &|_| bar.inc(1));
+            let wall = t0.elapsed().as_secs_f64();
+            let steps: usize = eps.iter().map(|e| e.steps).sum();
+            write_episodes(&mut csv, &label(m), c.name(), &a.seeds, &eps);
+            let s = evaluation::score(&eps);
+            bar.println(format!(
+                "{:<14} {:<7} success {:6.2} %  v_avg {:.4} m/s  distance {:.4}  deflection {:.4} rad",
+                label(m),
+                c.name(),
+                s.success_rate,
+                s.v_avg,
+                s.distance,
+                s.deflection
+            ));
+            rows.push((label(m), c.name(), s, wall / steps.max(1) as f64));
+        }
+    }
+    bar.finish_and_clear();
+    let table = markdown(&rows, a.targets, a.seeds.len(), &settings_line(&a.planner));
+    print!("{table}");
+    let out = a.out.unwrap_or_else(|| {
+        let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "design".into());
+        PathBuf::from(format!("{stem}-evaluate.csv"))
+    });
+    let mut files = vec![(&out, csv)];
+    if let Some(md) = &a.markdown {
+        files.push((md, table));
+    }
+    if let Err(exit) = super::simulate::write_all(&files) {
+        return exit;
+    }
+    eprintln!("{}: {total} episodes; wrote {}", inst.design.name, out.display());
+    Exit::Ok
+}
+
+fn write_episodes(csv: &mut String, plant: &str, ctrl: &str, seeds: &[u64], eps: &[Episode]) {
+    let per_seed = eps.len() / seeds.len().max(1);
+    for (i, e) in eps.iter().enumerate() {
+        let seed = seeds[(i / per_seed.max(1)).min(seeds.len() - 1)];
+        let _ = writeln!(
+            csv,
+            "{plant},{ctrl},{seed},{},{},{},{},{},{},{},{},{}",
+            e.target[0], e.target[1], e.success as u8, e.time, e.v_avg, e.distance, e.deflection, e.steps, e.ret
+        );
+    }
+}
+
+fn settings_line(p: &PlannerOpts) -> String {
+    format!(
+        "planner {:?} (candidates {}), horizon {} periods, model {} elements × {} steps/period",
+        p.planner,
+        p.candidates.map_or("default".into(), |c| c.to_string()),
+        p.horizon,
+        p.model_elements,
+        p.model_steps
+    )
+}
+
+/// The results as Markdown: one row per (plant, controller), then Table 4.1's rows.
+fn markdown(rows: &[(String, &str, Scores, f64)], targets: usize, seeds: usize, planner: &str) -> String {
+    let mut t = format!(
+        "{targets} half-ring targets × {seeds} seeds; {planner}.\n\n\
+         | plant | controller | success (%) | v_avg (m/s) | distance (m/m) | deflection (rad) | wall per step (ms) |\n\
+         |---|---|---:|---:|---:|---:|---:|\n"
+    );
+    for (plant, c, s, per_step) in rows {
+        let _ = writeln!(
+            t,
+            "| {plant} | {c} | {:.2} | {:.4} | {:.4} | {:.4} | {:.1} |",
+            s.success_rate,
+            s.v_avg,
+            s.distance,
+            s.deflection,
+            per_step * 1e3
+        );
+    }
+    for (name, v, d, th, sr) in TABLE_4_1 {
+        let _ = writeln!(t, "| Table 4.1 | {name} | {sr:.2} | {v:.4} | {d:.4} | {th:.4} | |");
+    }
+    t
+}
