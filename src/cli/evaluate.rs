@@ -159,7 +159,7 @@ pub fn run(a: EvaluateArgs) -> Exit {
             let steps: usize = eps.iter().map(|e| e.steps).sum();
             write_episodes(&mut csv, &label(m), c.name(), &a.seeds, &eps);
             let s = evaluation::score(&eps);
-            bar.println(format!(
+            let line = format!(
                 "{:<14} {:<7} success {:6.2} %  v_avg {:.4} m/s  distance {:.4}  deflection {:.4} rad",
                 label(m),
                 c.name(),
@@ -167,7 +167,13 @@ pub fn run(a: EvaluateArgs) -> Exit {
                 s.v_avg,
                 s.distance,
                 s.deflection
-            ));
+            );
+            // A hidden bar (not a terminal) prints nothing: the log still gets the rows.
+            if bar.is_hidden() {
+                eprintln!("{line}");
+            } else {
+                bar.println(line);
+            }
             rows.push((label(m), c.name(), s, wall / steps.max(1) as f64));
         }
     }

@@ -150,10 +150,14 @@ fn svg(run: &NavRun) -> Result<String, String> {
             })
             .collect();
         chart.draw_series(std::iter::once(Polygon::new(ring, RGBColor(255, 200, 120).filled()))).map_err(err)?;
-        for (body, color) in run.bodies.iter().zip([RGBColor(160, 160, 160), RGBColor(90, 90, 90)]) {
+        let looks =
+            [(RGBColor(160, 160, 160), "body at the start (red dot: head)"), (RGBColor(90, 90, 90), "body at the end")];
+        for (body, (color, what)) in run.bodies.iter().zip(looks) {
             chart
                 .draw_series(LineSeries::new(body.iter().map(|p| (p[0], p[1])), color.stroke_width(3)))
-                .map_err(err)?;
+                .map_err(err)?
+                .label(what)
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color.stroke_width(3)));
             if let Some(hd) = body.last() {
                 chart
                     .draw_series(std::iter::once(Circle::new((hd[0], hd[1]), 3, RGBColor(200, 60, 60).filled())))
