@@ -4,6 +4,7 @@
 //! metrics (units in the key names, as in model.json).
 
 use super::num::{self, r};
+use super::simulation::floor_chart;
 use plotters::prelude::*;
 use serde_json::json;
 use snakec_core::model::evaluation::Episode;
@@ -103,15 +104,6 @@ fn svg(run: &NavRun) -> Result<String, String> {
     let e = run.episode;
     let g = e.target;
     let pts = e.path.iter().map(|p| [p[1], p[2]]).chain(run.bodies.iter().flatten().copied()).chain([g, [0.0, 0.0]]);
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    for [x, y] in pts {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
-    }
-    let span = (x1 - x0).max(y1 - y0).max(1e-3) * 1.15;
-    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let caption = format!(
         "{}: target ({:.2}, {:.2}) m {} in {:.1} s, v_avg {:.4} m/s",
         run.design,
@@ -124,22 +116,7 @@ fn svg(run: &NavRun) -> Result<String, String> {
     let mut buf = String::new();
     {
         let root = SVGBackend::with_string(&mut buf, (800, 840)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(caption, ("sans-serif", 16))
-            .margin(20)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(cx - span / 2.0..cx + span / 2.0, cy - span / 2.0..cy + span / 2.0)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .light_line_style(RGBColor(240, 240, 240))
-            .bold_line_style(RGBColor(225, 225, 225))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let mut chart = floor_chart(&root, &caption, pts, 1.15)?;
         let err = |e: DrawingAreaErrorKind<_>| e.to_string();
         // The target's ε-neighbourhood, as a polygon so that it is drawn to scale.
         let eps = run.task.target_radius;
@@ -176,6 +153,7 @@ fn svg(run: &NavRun) -> Result<String, String> {
             .legend(|(x, y)| Cross::new((x + 10, y), 5, RGBColor(220, 120, 0).stroke_width(2)));
         chart
             .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
             .border_style(RGBColor(200, 200, 200))
             .background_style(WHITE.mix(0.9))
             .draw()

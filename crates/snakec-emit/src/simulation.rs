@@ -262,10 +262,17 @@ fn plot_spiral(rows: &[[f64; 3]]) -> Result<String, String> {
     Ok(buf)
 }
 
-/// The COM path (blue) over the body once per period (grey, the head a red dot), on a
-/// 0.1 m grid, equal scales, with labelled axes in metres.
-fn plot_planar(samples: &[State], snapshots: &[Vec<[f64; 2]>]) -> Result<String, String> {
-    let pts = samples.iter().map(|s| [s.x, s.y]).chain(snapshots.iter().flatten().copied());
+/// A chart of the floor seen from above, fitted around `pts` (enlarged by `pad`), with
+/// equal scales and axes in metres; the planar plots of `simulate` and `navigate` share it.
+pub(crate) fn floor_chart<'a, DB: DrawingBackend + 'a>(
+    root: &'a DrawingArea<DB, plotters::coord::Shift>,
+    caption: &str,
+    pts: impl Iterator<Item = [f64; 2]>,
+    pad: f64,
+) -> Result<
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    String,
+> {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
     for [x, y] in pts {
         x0 = x0.min(x);
@@ -273,28 +280,36 @@ fn plot_planar(samples: &[State], snapshots: &[Vec<[f64; 2]>]) -> Result<String,
         y0 = y0.min(y);
         y1 = y1.max(y);
     }
-    let span = (x1 - x0).max(y1 - y0).max(1e-3) * 1.1;
+    let span = (x1 - x0).max(y1 - y0).max(1e-3) * pad;
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let (w, h) = (800u32, 840u32);
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(root)
+        .caption(caption, ("sans-serif", 16))
+        .margin(20)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(cx - span / 2.0..cx + span / 2.0, cy - span / 2.0..cy + span / 2.0)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .light_line_style(RGBColor(240, 240, 240))
+        .bold_line_style(RGBColor(225, 225, 225))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
+/// The COM path (blue) over the body once per period (grey, the head a red dot), on a
+/// 0.1 m grid, equal scales, with labelled axes in metres.
+fn plot_planar(samples: &[State], snapshots: &[Vec<[f64; 2]>]) -> Result<String, String> {
+    let pts = samples.iter().map(|s| [s.x, s.y]).chain(snapshots.iter().flatten().copied());
     let mut buf = String::new();
     {
-        let root = SVGBackend::with_string(&mut buf, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption("COM path (blue); body once per period (grey, red dot = head)", ("sans-serif", 16))
-            .margin(20)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(cx - span / 2.0..cx + span / 2.0, cy - span / 2.0..cy + span / 2.0)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .light_line_style(RGBColor(240, 240, 240))
-            .bold_line_style(RGBColor(225, 225, 225))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let root = SVGBackend::with_string(&mut buf, (800, 840)).into_drawing_area();
+        let caption = "COM path (blue); body once per period (grey, red dot = head)";
+        let mut chart = floor_chart(&root, caption, pts, 1.1)?;
         for body in snapshots {
             chart
                 .draw_series(LineSeries::new(
