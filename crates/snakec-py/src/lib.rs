@@ -9,6 +9,8 @@
 //! - [`api`]: check, compile, build, simulate;
 //! - [`sweep`]: a prepared sweep that evaluates row ranges into NumPy columns;
 //! - [`navigation`]: the chapter 4 environment, one or a batch stepped in parallel;
+//! - [`planning`]: the model-predictive planner to a target, and the Table 4.1
+//!   evaluation of controllers;
 //! - [`arm_reach`]: the cable arm's reaching task;
 //! - [`render`]: top-down RGB frames of the bodies.
 
@@ -16,6 +18,7 @@ mod api;
 mod arm_reach;
 mod interrupt;
 mod navigation;
+mod planning;
 mod render;
 mod sweep;
 
@@ -43,6 +46,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sweep::SweepPlan>()?;
     m.add_class::<navigation::NavEnv>()?;
     m.add_class::<navigation::NavBatch>()?;
+    m.add_function(wrap_pyfunction!(planning::navigate, m)?)?;
+    m.add_function(wrap_pyfunction!(planning::evaluate, m)?)?;
     m.add_class::<arm_reach::ArmReach>()?;
     Ok(())
 }

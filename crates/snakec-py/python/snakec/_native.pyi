@@ -22,6 +22,31 @@ def simulate(
     name: str, text: str, overrides: list[str], periods: Optional[int] = None
 ) -> tuple[Diags, Optional[tuple[dict[str, np.ndarray], str]]]: ...
 def metrics() -> list[tuple[str, str, str, str]]: ...
+def navigate(
+    name: str, text: str, overrides: list[str], target: list[float], planner: dict
+) -> tuple[Diags, Optional[tuple[dict[str, npt.NDArray[np.float64]], str, str, str]]]: ...
+def evaluate(
+    name: str,
+    text: str,
+    overrides: list[str],
+    controllers: list[str],
+    targets: int,
+    target_seed: int,
+    seeds: list[int],
+    mismatch: list[tuple[str, float]],
+    planner: dict,
+) -> tuple[
+    Diags,
+    Optional[
+        tuple[
+            dict[str, np.ndarray],
+            list[str],
+            str,
+            list[tuple[float, float]],
+            list[tuple[str, tuple[int, float, float, float, float, float]]],
+        ]
+    ],
+]: ...
 
 class SweepPlan:
     @staticmethod
