@@ -9,6 +9,8 @@ come out, as Python objects and NumPy arrays::
     inst.predictions["serpentine"]["speed_m_per_s"]
     table = snakec.sweep("designs/spiral6.toml", vary={"waveform.bend": "60deg..120deg:10deg"})
     run = snakec.simulate("designs/nav2023.toml", periods=5)
+    nav = snakec.navigate("designs/nav2023.toml", target=(0.0, 0.5))
+    ev = snakec.evaluate("designs/nav2023.toml", controllers=("mpc", "random"), targets=10)
 
 A design is a path (``str`` or ``os.PathLike``) or a :class:`Design` made by
 :func:`load` or :func:`loads`. ``overrides`` are taken exactly like ``--set``: each
@@ -37,16 +39,20 @@ __all__ = [
     "Design",
     "DesignError",
     "Diagnostic",
+    "Evaluation",
     "InternalError",
     "Instance",
+    "Navigation",
     "Simulation",
     "SweepResult",
     "build",
     "check",
     "compile",
+    "evaluate",
     "load",
     "loads",
     "metrics",
+    "navigate",
     "simulate",
     "sweep",
     "__version__",
@@ -422,6 +428,9 @@ def simulate(
     body = cols.pop("body", None)
     return Simulation(dict(cols), body, json.loads(summary), diags)
 
+
+# At the end: the module builds on the helpers above.
+from .planning import Evaluation, Navigation, evaluate, navigate  # noqa: E402
 
 try:
     import gymnasium as _gymnasium  # noqa: F401
