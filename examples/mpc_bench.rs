@@ -56,7 +56,8 @@ fn main() {
     for (name, s) in configs {
         let mut ctrl = Timed { mpc: Mpc::new(&inst, s, &task).expect("planner"), spent: Duration::ZERO };
         let t0 = Instant::now();
-        let eps = evaluation::evaluate(&mut plant, &mut ctrl, &targets, &seeds, Mismatch::default(), &|_| {});
+        let eps = evaluation::evaluate(&mut plant, &mut ctrl, &targets, &seeds, Mismatch::default(), &|_| {}, &|| true)
+            .expect("never stopped");
         let wall = t0.elapsed().as_secs_f64();
         let sc = evaluation::score(&eps);
         let steps: usize = eps.iter().map(|e| e.steps).sum();

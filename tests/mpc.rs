@@ -187,8 +187,16 @@ fn the_protocol_scores_as_documented() {
     // Random actions rarely arrive: failures count at t_ep = 150 s.
     let inst = nav2023();
     let mut env = NavEnv::from_instance(&inst, NavSettings { time_limit: 20.0, ..NavSettings::default() }).unwrap();
-    let eps =
-        evaluation::evaluate(&mut env, &mut RandomPolicy::new(), &targets[..2], &[0], Mismatch::default(), &|_| {});
+    let eps = evaluation::evaluate(
+        &mut env,
+        &mut RandomPolicy::new(),
+        &targets[..2],
+        &[0],
+        Mismatch::default(),
+        &|_| {},
+        &|| true,
+    )
+    .unwrap();
     let s = evaluation::score(&eps);
     for e in &eps {
         if !e.success {

@@ -81,13 +81,15 @@ fn evaluate_scores_the_planner_above_random_actions() {
 fn bad_arguments_and_designs_are_refused_and_write_nothing() {
     let dir = scratch("navigate-refused");
     let csv = dir.join("p.csv");
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 8] = [
         (&["navigate", "designs/nav2023.toml", "--target", "0.5"], "expected X,Y"),
         (&["navigate", "designs/nav2023.toml", "--target", "0,500 kPa"], "is not a length"),
         (&["navigate", "designs/nav2023.toml", "--target", "0.01,0"], "inside the 30 mm neighbourhood"),
         (&["navigate", "designs/spiral6.toml", "--target", "0,0.5"], "navigation needs a planar design"),
         (&["navigate", "designs/nav2023.toml", "--target", "0,0.5", "--horizon", "0"], "horizon"),
         (&["evaluate", "designs/nav2023.toml", "--mismatch", "mu_x=1.1"], "unknown parameter; known: mu_f"),
+        (&["navigate", "designs/nav2023.toml", "--target", "0,0.5", "--elites", "2"], "belong to the cem planner"),
+        (&["evaluate", "designs/nav2023.toml", "--controller", "mpc", "--controller", "mpc"], "each controller once"),
     ];
     for (args, why) in cases {
         let out = snakec().args(args).arg("-o").arg(&csv).output().expect("run snakec");

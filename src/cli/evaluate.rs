@@ -4,11 +4,11 @@
 //! the nominal plant or on plants that differ from the model the planner uses. Prints
 //! the table, and writes one CSV row per episode and, on request, the Markdown table.
 
-use super::navigate::{checked_instance, task_of, PlannerOpts};
+use super::navigate::{checked_instance, PlannerOpts};
 use super::{progress_bar, usage_error, DesignOpts, Exit};
 use snakec_core::model::evaluation::{self, Controller, Episode, RandomPolicy, Scores};
 use snakec_core::model::mpc::Mpc;
-use snakec_core::model::navigation::{Mismatch, NavEnv, Parameter};
+use snakec_core::model::navigation::{Mismatch, NavEnv, NavSettings, Parameter};
 use std::fmt::Write;
 use std::path::PathBuf;
 
@@ -71,37 +71,26 @@ const TABLE_4_1: [(&str, f64, f64, f64, f64); 4] = [
 ];
 
 fn parse_mismatch(items: &[String]) -> Result<Mismatch, String> {
-    let mut m = Mismatch::default();
-    for it in items {
-        let (p, f) = it.split_once('=').ok_or_else(|| format!("--mismatch `{it}`: expected PARAM=FACTOR"))?;
-        let names: Vec<&str> = Parameter::ALL.iter().map(|p| p.name()).collect();
-        let p = Parameter::from_name(p.trim())
-            .ok_or_else(|| format!("--mismatch `{it}`: unknown parameter; known: {}", names.join(", ")))?;
-        let f: f64 = f.trim().parse().map_err(|_| format!("--mismatch `{it}`: the factor is not a number"))?;
-        if !(f.is_finite() && f > 0.0) {
-            return Err(format!("--mismatch `{it}`: the factor must be positive"));
-        }
-        m = m.with(p, f);
-    }
-    Ok(m)
-}
-
-/// A plant's label: "nominal", or the factors that differ from 1.
-fn label(m: &Mismatch) -> String {
-    let parts: Vec<String> =
-        Parameter::ALL.iter().filter(|p| m.get(**p) != 1.0).map(|p| format!("{}×{}", p.name(), m.get(*p))).collect();
-    if parts.is_empty() {
-        "nominal".into()
-    } else {
-        parts.join(" ")
-    }
+    let pairs = items
+        .iter()
+        .map(|it| {
+            let (p, f) = it.split_once('=').ok_or_else(|| format!("--mismatch `{it}`: expected PARAM=FACTOR"))?;
+            let f: f64 = f.trim().parse().map_err(|_| format!("--mismatch `{it}`: the factor is not a number"))?;
+            Ok((p.trim(), f))
+        })
+        .collect::<Result<Vec<_>, String>>()?;
+    Mismatch::parse(pairs).map_err(|e| format!("--mismatch: {e}"))
 }
 
 pub fn run(a: EvaluateArgs) -> Exit {
     if a.targets == 0 || a.seeds.is_empty() {
         return usage_error("--targets and --seeds must not be empty");
     }
-    let settings = match a.planner.settings() {
+    if (1..a.controllers.len()).any(|i| a.controllers[..i].contains(&a.controllers[i])) {
+        return usage_error("--controller: name each controller once");
+    }
+    // Every episode seeds the planner itself, from --seeds.
+    let settings = match a.planner.settings(0) {
         Ok(s) => s,
         Err(e) => return usage_error(e),
     };
@@ -127,7 +116,7 @@ pub fn run(a: EvaluateArgs) -> Exit {
         Ok(i) => i,
         Err(exit) => return exit,
     };
-    let task = task_of(&inst);
+    let task = NavSettings::for_design(&inst.design);
     let mut plant = match NavEnv::from_instance(&inst, task.clone()) {
         Ok(p) => p,
         Err(e) => return usage_error(format!("{e}; see docs/rl.md for what navigation needs")),
@@ -154,14 +143,15 @@ pub fn run(a: EvaluateArgs) -> Exit {
                 ControllerKind::Random => &mut random,
             };
             let t0 = std::time::Instant::now();
-            let eps = evaluation::evaluate(&mut plant, ctrl, &targets, &a.seeds, *m, &|_| bar.inc(1));
+            let eps = evaluation::evaluate(&mut plant, ctrl, &targets, &a.seeds, *m, &|_| bar.inc(1), &|| true)
+                .expect("never stopped");
             let wall = t0.elapsed().as_secs_f64();
             let steps: usize = eps.iter().map(|e| e.steps).sum();
-            write_episodes(&mut csv, &label(m), c.name(), &a.seeds, &eps);
+            write_episodes(&mut csv, &m.label(), c.name(), &a.seeds, &eps);
             let s = evaluation::score(&eps);
             let line = format!(
                 "{:<14} {:<7} success {:6.2} %  v_avg {:.4} m/s  distance {:.4}  deflection {:.4} rad",
-                label(m),
+                m.label(),
                 c.name(),
                 s.success_rate,
                 s.v_avg,
@@ -174,7 +164,7 @@ pub fn run(a: EvaluateArgs) -> Exit {
             } else {
                 bar.println(line);
             }
-            rows.push((label(m), c.name(), s, wall / steps.max(1) as f64));
+            rows.push((m.label(), c.name(), s, wall / steps.max(1) as f64));
         }
     }
     bar.finish_and_clear();

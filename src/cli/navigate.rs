@@ -7,7 +7,7 @@
 use super::{load_sources, print_diagnostics, progress_bar, usage_error, DesignOpts, Exit};
 use snakec_core::design::units::{parse_quantity, Dim};
 use snakec_core::model::evaluation;
-use snakec_core::model::mpc::{Candidates, Mpc, MpcSettings};
+use snakec_core::model::mpc::{CandidateKind, Candidates, Mpc, MpcSettings};
 use snakec_core::model::navigation::{NavEnv, NavSettings};
 use snakec_core::model::Instance;
 use std::path::{Path, PathBuf};
@@ -22,6 +22,9 @@ pub struct NavigateArgs {
     /// Trajectory CSV (default: <design file stem>-navigate.csv in the current folder)
     #[arg(short = 'o', long = "out")]
     pub out: Option<PathBuf>,
+    /// Seed of the planner's draws (random, cem)
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
     #[command(flatten)]
     pub planner: PlannerOpts,
     #[command(flatten)]
@@ -40,15 +43,12 @@ pub struct PlannerOpts {
     /// Periods each candidate is rolled out for
     #[arg(long, default_value_t = MpcSettings::default().horizon)]
     pub horizon: usize,
-    /// cem: rounds per decision
-    #[arg(long, default_value_t = 3)]
-    pub iterations: usize,
-    /// cem: elites refitted per round
-    #[arg(long, default_value_t = 5)]
-    pub elites: usize,
-    /// Seed of the planner's draws (random, cem)
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// cem: rounds per decision [default: 3]
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// cem: elites refitted per round [default: 5]
+    #[arg(long)]
+    pub elites: Option<usize>,
     /// Body elements of the planning model
     #[arg(long, default_value_t = MpcSettings::default().model_elements)]
     pub model_elements: usize,
@@ -65,35 +65,26 @@ pub enum PlannerKind {
 }
 
 impl PlannerOpts {
-    pub fn settings(&self) -> Result<MpcSettings, String> {
+    /// The planner's settings; `seed` seeds its draws.
+    pub fn settings(&self, seed: u64) -> Result<MpcSettings, String> {
         if self.model_elements < 8 || self.model_steps < 1 {
             return Err("the planning model needs at least 8 elements and 1 step per period".into());
         }
-        let candidates = match self.planner {
-            PlannerKind::Grid => Candidates::Grid { per_axis: self.candidates.unwrap_or(3) },
-            PlannerKind::Random => Candidates::Random { n: self.candidates.unwrap_or(50) },
-            PlannerKind::Cem => {
-                Candidates::Cem { n: self.candidates.unwrap_or(20), elites: self.elites, iterations: self.iterations }
-            }
+        let kind = match self.planner {
+            PlannerKind::Grid => CandidateKind::Grid,
+            PlannerKind::Random => CandidateKind::Random,
+            PlannerKind::Cem => CandidateKind::Cem,
         };
-        if candidates.per_decision() == 0 || self.candidates == Some(0) {
-            return Err("--candidates must be at least 1".into());
-        }
+        let candidates = Candidates::new(kind, self.candidates, self.elites, self.iterations)?;
         Ok(MpcSettings {
             candidates,
             horizon: self.horizon,
-            seed: self.seed,
+            seed,
             model_elements: self.model_elements,
             model_steps: self.model_steps,
             ..MpcSettings::default()
         })
     }
-}
-
-/// The task of a design: the chapter 4 task at the design's `[simulation]` resolution.
-pub fn task_of(inst: &Instance) -> NavSettings {
-    let sim = &inst.design.simulation;
-    NavSettings { elements: sim.body_points, steps_per_period: sim.steps_per_period, ..NavSettings::default() }
 }
 
 /// Reads a design that must pass its checks, printing its diagnostics.
@@ -136,7 +127,7 @@ pub fn run(a: NavigateArgs) -> Exit {
         Ok(g) => g,
         Err(e) => return usage_error(e),
     };
-    let settings = match a.planner.settings() {
+    let settings = match a.planner.settings(a.seed) {
         Ok(s) => s,
         Err(e) => return usage_error(e),
     };
@@ -144,7 +135,7 @@ pub fn run(a: NavigateArgs) -> Exit {
         Ok(i) => i,
         Err(exit) => return exit,
     };
-    let task = task_of(&inst);
+    let task = NavSettings::for_design(&inst.design);
     let built = NavEnv::from_instance(&inst, task.clone()).and_then(|p| Ok((p, Mpc::new(&inst, settings, &task)?)));
     let (mut plant, mut mpc) = match built {
         Ok(x) => x,

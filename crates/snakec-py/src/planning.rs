@@ -2,14 +2,9 @@
 //! protocol ([`snakec_core::model::evaluation`]) for Python: `snakec navigate` and
 //! `snakec evaluate` as arrays.
 //!
-//! The CLI's settings live in its binary (src/cli/navigate.rs, evaluate.rs), which a
-//! library cannot call, so they are built here the same way: the task at the design's
-//! `[simulation]` resolution, each planner's default candidates, `navigate`'s episode
-//! seeded with the planner's seed, and `evaluate`'s half-ring targets and (seed, target)
-//! episode seeds from the core. The tests compare both with the CLI's files.
-//!
-//! Both calls release the GIL. The core's episode loop has no exit of its own, so a
-//! Ctrl-C stops it from inside the controller, before each period ([`Stoppable`]).
+//! The task, the candidate sets, the mismatch and the protocol are the core's, as in
+//! the CLI (src/cli/navigate.rs, evaluate.rs); the tests compare both with the CLI's
+//! files. Both calls release the GIL and stop on Ctrl-C before the next period.
 
 use crate::api::{instance, Diags};
 use crate::interrupt::{guarded, interruptible};
@@ -18,10 +13,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use snakec_core::model::evaluation::{self, Controller, Episode, RandomPolicy, Scores};
-use snakec_core::model::mpc::{Candidates, Mpc, MpcSettings};
-use snakec_core::model::navigation::{Action, Mismatch, NavEnv, NavSettings, Parameter};
+use snakec_core::model::mpc::{CandidateKind, Candidates, Mpc, MpcSettings};
+use snakec_core::model::navigation::{Action, Mismatch, NavEnv, NavSettings};
 use snakec_core::model::Instance;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 
 /// The planner's keywords, as the Python side passes them (a dict).
 #[derive(Clone, Debug, FromPyObject)]
@@ -30,8 +25,8 @@ pub struct Planner {
     kind: String,
     candidates: Option<usize>,
     horizon: usize,
-    iterations: usize,
-    elites: usize,
+    iterations: Option<usize>,
+    elites: Option<usize>,
     seed: u64,
     model_elements: usize,
     model_steps: usize,
@@ -43,19 +38,10 @@ impl Planner {
         if self.model_elements < 8 || self.model_steps < 1 {
             return Err("the planning model needs model_elements >= 8 and model_steps >= 1".into());
         }
-        if self.candidates == Some(0) {
-            return Err("candidates must be at least 1".into());
-        }
-        let candidates = match self.kind.as_str() {
-            "grid" => Candidates::Grid { per_axis: self.candidates.unwrap_or(3) },
-            "random" => Candidates::Random { n: self.candidates.unwrap_or(50) },
-            "cem" => {
-                Candidates::Cem { n: self.candidates.unwrap_or(20), elites: self.elites, iterations: self.iterations }
-            }
-            k => return Err(format!("planner must be 'grid', 'random' or 'cem', not {k:?}")),
-        };
+        let kind = CandidateKind::from_name(&self.kind)
+            .ok_or_else(|| format!("planner must be 'grid', 'random' or 'cem', not {:?}", self.kind))?;
         Ok(MpcSettings {
-            candidates,
+            candidates: Candidates::new(kind, self.candidates, self.elites, self.iterations)?,
             horizon: self.horizon,
             seed: self.seed,
             model_elements: self.model_elements,
@@ -65,44 +51,28 @@ impl Planner {
     }
 }
 
-/// The chapter 4 task at the design's `[simulation]` resolution, as the CLI sets it.
-fn task_of(inst: &Instance) -> NavSettings {
-    let sim = &inst.design.simulation;
-    NavSettings { elements: sim.body_points, steps_per_period: sim.steps_per_period, ..NavSettings::default() }
-}
-
 /// The plant of a design, or why the design cannot navigate (the CLI's words).
 fn plant_of(inst: &Instance, task: &NavSettings) -> Result<NavEnv, String> {
     NavEnv::from_instance(inst, task.clone()).map_err(|e| format!("{e}; see docs/rl.md for what navigation needs"))
 }
 
-/// The payload that unwinds an episode when Python is interrupted.
-struct Cancelled;
-
-/// A controller that ends the run when the cancel flag is set. It unwinds with
-/// `resume_unwind`, which skips the panic hook, so nothing is printed; by then
-/// `interruptible` has raised KeyboardInterrupt and drops the unwind.
-struct Stoppable<'a> {
-    inner: &'a mut dyn Controller,
-    cancel: &'a AtomicBool,
+/// Why a run ended early: Ctrl-C (interruptible raises KeyboardInterrupt), or an error.
+enum Stop {
+    Cancelled,
+    Error(String),
 }
 
-impl Stoppable<'_> {
-    fn check(&self) {
-        if self.cancel.load(Ordering::Relaxed) {
-            std::panic::resume_unwind(Box::new(Cancelled));
-        }
+impl From<String> for Stop {
+    fn from(e: String) -> Stop {
+        Stop::Error(e)
     }
 }
 
-impl Controller for Stoppable<'_> {
-    fn begin(&mut self, seed: u64) {
-        self.check();
-        self.inner.begin(seed);
-    }
-    fn act(&mut self, plant: &NavEnv) -> Action {
-        self.check();
-        self.inner.act(plant)
+fn raise(s: Stop) -> PyErr {
+    match s {
+        Stop::Error(e) => PyValueError::new_err(e),
+        // Unreachable in practice: interruptible has raised KeyboardInterrupt by then.
+        Stop::Cancelled => pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"),
     }
 }
 
@@ -129,14 +99,15 @@ pub fn navigate<'py>(
     target: [f64; 2],
     planner: Planner,
 ) -> PyResult<(Diags, Option<NavData<'py>>)> {
-    let r = interruptible(py, |cancel| -> Result<(Diags, Option<NavOut>), String> {
+    let r = interruptible(py, |cancel| -> Result<(Diags, Option<NavOut>), Stop> {
+        let keep_going = || !cancel.load(Ordering::Relaxed);
         if !target.iter().all(|v| v.is_finite()) {
-            return Err(format!("target ({}, {}) is not finite", target[0], target[1]));
+            return Err(format!("target ({}, {}) is not finite", target[0], target[1]).into());
         }
         let settings = planner.settings()?;
         let (inst, d) = instance(name, text, &overrides);
         let Some(inst) = inst else { return Ok((d, None)) };
-        let task = task_of(&inst);
+        let task = NavSettings::for_design(&inst.design);
         let mut plant = plant_of(&inst, &task)?;
         let mut mpc = Mpc::new(&inst, settings, &task)?;
         let d0 = (target[0].powi(2) + target[1].powi(2)).sqrt();
@@ -145,12 +116,13 @@ pub fn navigate<'py>(
                 "target is {:.0} mm from the start, inside the {:.0} mm neighbourhood that counts as arrived",
                 d0 * 1e3,
                 task.target_radius * 1e3
-            ));
+            )
+            .into());
         }
         plant.reset(target);
         let start_body = plant.sim.body_points();
-        let mut ctrl = Stoppable { inner: &mut mpc, cancel };
-        let episode = evaluation::episode(&mut plant, &mut ctrl, target, settings.seed, true);
+        let episode = evaluation::episode_while(&mut plant, &mut mpc, target, settings.seed, true, &keep_going)
+            .ok_or(Stop::Cancelled)?;
         let run = snakec_emit::navigation::NavRun {
             design: &inst.design.name,
             episode: &episode,
@@ -160,11 +132,12 @@ pub fn navigate<'py>(
             model_periods: mpc.model_periods,
             bodies: [start_body, plant.sim.body_points()],
         };
-        let files = snakec_emit::navigation::files(&run).map_err(|e| format!("cannot draw the path: {e}"))?;
+        let files =
+            snakec_emit::navigation::files(&run).map_err(|e| Stop::Error(format!("cannot draw the path: {e}")))?;
         let out = NavOut { max_bias: plant.max_bias(), steps_per_period: task.steps_per_period, files, episode };
         Ok((d, Some(out)))
     })?;
-    let (d, out) = r.map_err(PyValueError::new_err)?;
+    let (d, out) = r.map_err(raise)?;
     let Some(out) = out else { return Ok((d, None)) };
     let cols = PyDict::new(py);
     guarded(|| path_columns(py, &out, &cols))??;
@@ -195,33 +168,6 @@ fn path_columns<'py>(py: Python<'py>, out: &NavOut, cols: &Bound<'py, PyDict>) -
 enum Kind {
     Mpc,
     Random,
-}
-
-/// A mismatch from (parameter, factor) pairs; errors name the `mismatch` argument.
-fn mismatch_of(items: &[(String, f64)]) -> Result<Mismatch, String> {
-    let mut m = Mismatch::default();
-    for (p, f) in items {
-        let Some(param) = Parameter::from_name(p) else {
-            let known: Vec<&str> = Parameter::ALL.iter().map(|p| p.name()).collect();
-            return Err(format!("mismatch: unknown parameter {p:?}; known: {}", known.join(", ")));
-        };
-        if !(f.is_finite() && *f > 0.0) {
-            return Err(format!("mismatch[{p:?}] = {f}: the factor must be a positive number"));
-        }
-        m = m.with(param, *f);
-    }
-    Ok(m)
-}
-
-/// The plant's label in the CLI's CSV: "nominal", or the factors that differ from 1.
-fn label(m: &Mismatch) -> String {
-    let parts: Vec<String> =
-        Parameter::ALL.iter().filter(|p| m.get(**p) != 1.0).map(|p| format!("{}×{}", p.name(), m.get(*p))).collect();
-    if parts.is_empty() {
-        "nominal".into()
-    } else {
-        parts.join(" ")
-    }
 }
 
 /// One controller's episodes, in (seed, target) order.
@@ -255,9 +201,10 @@ pub fn evaluate<'py>(
     planner: Planner,
 ) -> PyResult<(Diags, Option<EvalData<'py>>)> {
     type Out = (Diags, Option<(Vec<Evaluated>, String, Vec<[f64; 2]>)>);
-    let r = interruptible(py, |cancel| -> Result<Out, String> {
+    let r = interruptible(py, |cancel| -> Result<Out, Stop> {
+        let keep_going = || !cancel.load(Ordering::Relaxed);
         if targets == 0 || seeds.is_empty() || controllers.is_empty() {
-            return Err("targets, seeds and controllers must not be empty".into());
+            return Err(Stop::Error("targets, seeds and controllers must not be empty".into()));
         }
         let kinds = controllers
             .iter()
@@ -268,10 +215,11 @@ pub fn evaluate<'py>(
             })
             .collect::<Result<Vec<_>, _>>()?;
         let settings = planner.settings()?;
-        let m = mismatch_of(&mismatch)?;
+        let m =
+            Mismatch::parse(mismatch.iter().map(|(p, f)| (p.as_str(), *f))).map_err(|e| format!("mismatch: {e}"))?;
         let (inst, d) = instance(name, text, &overrides);
         let Some(inst) = inst else { return Ok((d, None)) };
-        let task = task_of(&inst);
+        let task = NavSettings::for_design(&inst.design);
         let mut plant = plant_of(&inst, &task)?;
         // The planner is built only when asked for, as the CLI does.
         let mut mpc =
@@ -280,18 +228,18 @@ pub fn evaluate<'py>(
         let goals = evaluation::half_ring_targets(targets, target_seed);
         let mut out = Vec::new();
         for (k, c) in kinds.iter().zip(&controllers) {
-            let inner: &mut dyn Controller = match k {
+            let ctrl: &mut dyn Controller = match k {
                 Kind::Mpc => mpc.as_mut().expect("built above"),
                 Kind::Random => &mut random,
             };
-            let mut ctrl = Stoppable { inner, cancel };
-            let episodes = evaluation::evaluate(&mut plant, &mut ctrl, &goals, &seeds, m, &|_| ());
+            let episodes = evaluation::evaluate(&mut plant, ctrl, &goals, &seeds, m, &|_| (), &keep_going)
+                .ok_or(Stop::Cancelled)?;
             let scores = evaluation::score(&episodes);
             out.push(Evaluated { controller: c.clone(), episodes, scores });
         }
-        Ok((d, Some((out, label(&m), goals))))
+        Ok((d, Some((out, m.label(), goals))))
     })?;
-    let (d, out) = r.map_err(PyValueError::new_err)?;
+    let (d, out) = r.map_err(raise)?;
     let Some((evals, plant, goals)) = out else { return Ok((d, None)) };
     let cols = PyDict::new(py);
     let names = guarded(|| episode_columns(py, &evals, &seeds, targets, &cols))??;

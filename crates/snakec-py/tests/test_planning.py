@@ -180,7 +180,7 @@ def test_navigate_refuses_bad_arguments(kw, exc, words):
 @pytest.mark.parametrize(
     "kw,exc,words",
     [
-        (dict(mismatch={"mu_x": 0.8}), ValueError, "unknown parameter \"mu_x\"; known: mu_f, mu_b, mu_t"),
+        (dict(mismatch={"mu_x": 0.8}), ValueError, "mismatch: `mu_x` is an unknown parameter; known: mu_f, mu_b, mu_t"),
         (dict(mismatch={"mu_t": 0.0}), ValueError, "positive"),
         (dict(mismatch={"k_b": -1.2}), ValueError, "positive"),
         (dict(mismatch={"k_b": "1.2"}), TypeError, "mismatch"),

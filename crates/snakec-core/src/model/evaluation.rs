@@ -104,6 +104,18 @@ pub struct Episode {
 
 /// Runs one episode of `ctrl` on `plant` to `target`; `record` keeps the COM path.
 pub fn episode(plant: &mut NavEnv, ctrl: &mut dyn Controller, target: [f64; 2], seed: u64, record: bool) -> Episode {
+    episode_while(plant, ctrl, target, seed, record, &|| true).expect("never stopped")
+}
+
+/// [`episode`], asking `keep_going` before every period; `None` if it said no.
+pub fn episode_while(
+    plant: &mut NavEnv,
+    ctrl: &mut dyn Controller,
+    target: [f64; 2],
+    seed: u64,
+    record: bool,
+    keep_going: &dyn Fn() -> bool,
+) -> Option<Episode> {
     let obs = plant.reset(target);
     let dl0 = (obs[0].powi(2) + obs[1].powi(2)).sqrt();
     ctrl.begin(seed);
@@ -115,6 +127,9 @@ pub fn episode(plant: &mut NavEnv, ctrl: &mut dyn Controller, target: [f64; 2], 
     let (mut dist, mut defl, mut ret, mut success) = (0.0, 0.0, 0.0, false);
     let mut actions = Vec::new();
     while !plant.done() {
+        if !keep_going() {
+            return None;
+        }
         let a = ctrl.act(plant);
         actions.push(a);
         let r = plant.step_observed(a, |s| {
@@ -130,7 +145,7 @@ pub fn episode(plant: &mut NavEnv, ctrl: &mut dyn Controller, target: [f64; 2], 
     }
     let steps = actions.len().max(1) as f64;
     let time = plant.time();
-    Episode {
+    Some(Episode {
         target,
         success,
         time,
@@ -141,7 +156,7 @@ pub fn episode(plant: &mut NavEnv, ctrl: &mut dyn Controller, target: [f64; 2], 
         ret,
         path,
         actions,
-    }
+    })
 }
 
 /// A controller's Table 4.1 row.
@@ -178,7 +193,8 @@ pub fn episode_seed(seed: u64, target_index: usize) -> u64 {
 }
 
 /// Runs `ctrl` to every target for every seed on `plant` perturbed by `mismatch`,
-/// calling `progress` after each episode; episodes in (seed, target) order.
+/// calling `progress` after each episode; episodes in (seed, target) order. Asks
+/// `keep_going` before every period, and returns `None` if it said no.
 pub fn evaluate(
     plant: &mut NavEnv,
     ctrl: &mut dyn Controller,
@@ -186,16 +202,20 @@ pub fn evaluate(
     seeds: &[u64],
     mismatch: Mismatch,
     progress: &dyn Fn(&Episode),
-) -> Vec<Episode> {
+    keep_going: &dyn Fn() -> bool,
+) -> Option<Vec<Episode>> {
     plant.set_mismatch(mismatch);
     let mut out = Vec::with_capacity(targets.len() * seeds.len());
     for &s in seeds {
         for (i, &g) in targets.iter().enumerate() {
-            let e = episode(plant, ctrl, g, episode_seed(s, i), false);
+            let Some(e) = episode_while(plant, ctrl, g, episode_seed(s, i), false, keep_going) else {
+                plant.set_mismatch(Mismatch::default());
+                return None;
+            };
             progress(&e);
             out.push(e);
         }
     }
     plant.set_mismatch(Mismatch::default());
-    out
+    Some(out)
 }

@@ -37,7 +37,64 @@ pub enum Candidates {
     Cem { n: usize, elites: usize, iterations: usize },
 }
 
+/// The candidate sets by name, as the CLI and Python choose them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CandidateKind {
+    Grid,
+    Random,
+    Cem,
+}
+
+impl CandidateKind {
+    pub const ALL: [CandidateKind; 3] = [CandidateKind::Grid, CandidateKind::Random, CandidateKind::Cem];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            CandidateKind::Grid => "grid",
+            CandidateKind::Random => "random",
+            CandidateKind::Cem => "cem",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<CandidateKind> {
+        CandidateKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
 impl Candidates {
+    /// A candidate set from the user's options: `count` is the grid's values per axis
+    /// (default 3) or the draws per round (default 50 for random shooting, 20 for
+    /// CEM); `elites` and `iterations` are CEM's, and must be left at their defaults
+    /// (`None`) otherwise.
+    pub fn new(
+        kind: CandidateKind,
+        count: Option<usize>,
+        elites: Option<usize>,
+        iterations: Option<usize>,
+    ) -> Result<Candidates, String> {
+        if count == Some(0) {
+            return Err("the candidate count must be at least 1".into());
+        }
+        if kind != CandidateKind::Cem && (elites.is_some() || iterations.is_some()) {
+            return Err(format!("elites and iterations belong to the cem planner, not to {}", kind.name()));
+        }
+        Ok(match kind {
+            CandidateKind::Grid => Candidates::Grid { per_axis: count.unwrap_or(3) },
+            CandidateKind::Random => Candidates::Random { n: count.unwrap_or(50) },
+            CandidateKind::Cem => {
+                let n = count.unwrap_or(20);
+                let (elites, iterations) = (elites.unwrap_or(5.min(n)), iterations.unwrap_or(3));
+                if iterations == 0 {
+                    return Err("the cem planner needs at least 1 iteration".into());
+                }
+                if elites == 0 || elites > n {
+                    return Err(format!("the cem planner needs 1..={n} elites, not {elites}"));
+                }
+                Candidates::Cem { n, elites, iterations }
+            }
+        })
+    }
+
     /// Rollouts per round (the size of the model pool).
     fn round_size(self) -> usize {
         match self {

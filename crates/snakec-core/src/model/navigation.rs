@@ -47,6 +47,15 @@ pub struct NavSettings {
     pub success_reward: f64,
 }
 
+impl NavSettings {
+    /// The task at the resolution of the design's `[simulation]` (the robot that
+    /// `snakec simulate` runs): what `snakec navigate` and `evaluate` use as the plant.
+    pub fn for_design(d: &crate::design::Design) -> NavSettings {
+        let sim = &d.simulation;
+        NavSettings { elements: sim.body_points, steps_per_period: sim.steps_per_period, ..NavSettings::default() }
+    }
+}
+
 impl Default for NavSettings {
     fn default() -> Self {
         NavSettings {
@@ -184,6 +193,36 @@ impl Mismatch {
         *self.field(p)
     }
 
+    /// A plant from (parameter name, factor) pairs, or what is wrong with one.
+    pub fn parse<'a>(items: impl IntoIterator<Item = (&'a str, f64)>) -> Result<Mismatch, String> {
+        let mut m = Mismatch::default();
+        for (name, f) in items {
+            let Some(p) = Parameter::from_name(name) else {
+                let known: Vec<&str> = Parameter::ALL.iter().map(|p| p.name()).collect();
+                return Err(format!("`{name}` is an unknown parameter; known: {}", known.join(", ")));
+            };
+            if !(f.is_finite() && f > 0.0) {
+                return Err(format!("{name} = {f}: the factor must be a positive number"));
+            }
+            m = m.with(p, f);
+        }
+        Ok(m)
+    }
+
+    /// "nominal", or the factors that differ from 1 ("mu_t×0.8 k_b×1.2").
+    pub fn label(self) -> String {
+        let parts: Vec<String> = Parameter::ALL
+            .iter()
+            .filter(|p| self.get(**p) != 1.0)
+            .map(|p| format!("{}×{}", p.name(), self.get(*p)))
+            .collect();
+        if parts.is_empty() {
+            "nominal".into()
+        } else {
+            parts.join(" ")
+        }
+    }
+
     fn field(&mut self, p: Parameter) -> &mut f64 {
         match p {
             Parameter::MuF => &mut self.mu_f,
@@ -252,7 +291,7 @@ impl NavEnv {
     pub fn from_instance(inst: &Instance, settings: NavSettings) -> Result<NavEnv, String> {
         let d = &inst.design;
         let Body::Planar(body) = &d.body else {
-            return Err(format!("{}: navigation needs a planar design, not a {} one", d.name, d.family.as_str()));
+            return Err(format!("{}: navigation needs a planar design, and this one is {}", d.name, d.family.as_str()));
         };
         if d.waveform.kind != WaveKind::Sinusoidal {
             return Err(format!(

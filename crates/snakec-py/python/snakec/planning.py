@@ -18,7 +18,8 @@ Planner keywords (``navigate`` and ``evaluate``):
 - ``candidates``: grid values per bias axis (default 3, i.e. 18 actions), or draws per
   round for random (default 50) and cem (default 20);
 - ``horizon``: periods each candidate is rolled out for (default 3);
-- ``iterations``, ``elites``: cem's rounds per decision and elites per round;
+- ``iterations``, ``elites``: cem's rounds per decision (default 3) and elites per round
+  (default 5); only the cem planner takes them;
 - ``seed`` (``navigate`` only): the seed of the planner's draws (random, cem);
 - ``model_elements``, ``model_steps``: the planning model's resolution.
 """
@@ -72,8 +73,8 @@ def _planner(planner, candidates, horizon, iterations, elites, seed, model_eleme
         kind=planner,
         candidates=None if candidates is None else _int("candidates", candidates, 1),
         horizon=_int("horizon", horizon, 1),
-        iterations=_int("iterations", iterations, 1),
-        elites=_int("elites", elites, 1),
+        iterations=None if iterations is None else _int("iterations", iterations, 1),
+        elites=None if elites is None else _int("elites", elites, 1),
         seed=_int("seed", seed, 0, _U64 - 1),
         model_elements=_int("model_elements", model_elements, 8),
         model_steps=_int("model_steps", model_steps, 1),
@@ -135,8 +136,8 @@ def navigate(
     planner: str = "grid",
     candidates: int | None = None,
     horizon: int = 3,
-    iterations: int = 3,
-    elites: int = 5,
+    iterations: int | None = None,
+    elites: int | None = None,
     seed: int = 0,
     model_elements: int = 36,
     model_steps: int = 40,
@@ -230,8 +231,8 @@ def evaluate(
     planner: str = "grid",
     candidates: int | None = None,
     horizon: int = 3,
-    iterations: int = 3,
-    elites: int = 5,
+    iterations: int | None = None,
+    elites: int | None = None,
     model_elements: int = 36,
     model_steps: int = 40,
     overrides: Mapping[str, Any] | None = None,
