@@ -208,3 +208,28 @@ fn the_protocol_scores_as_documented() {
     assert_eq!(s.episodes, 2);
     assert!((s.v_avg - (eps[0].v_avg + eps[1].v_avg) / 2.0).abs() < 1e-15);
 }
+
+#[test]
+fn adaptation_finds_the_plants_k_b_and_mu_t() {
+    // The planner models the nominal robot; the plants differ in K_b or μ_t by a factor
+    // on the adaptation's grid. After a few periods the estimate is that factor, and
+    // the other parameter stays nominal.
+    let inst = nav2023();
+    let task = NavSettings::default();
+    let s = MpcSettings { adapt: true, ..MpcSettings::default() };
+    let mut mpc = Mpc::new(&inst, s, &task).unwrap();
+    let mut env = plant(&inst);
+    for (p, f) in [(Parameter::KB, 0.8), (Parameter::MuT, 1.2), (Parameter::KB, 1.0)] {
+        env.set_mismatch(Mismatch::of(p, f));
+        env.reset([0.6, 0.6]);
+        mpc.begin(0);
+        for _ in 0..8 {
+            let a = mpc.act(&env);
+            env.step(a);
+        }
+        let est = mpc.adaptation.as_ref().unwrap().estimate;
+        let other = if p == Parameter::KB { Parameter::MuT } else { Parameter::KB };
+        assert_eq!(est.get(p), f, "{}: estimate {est:?}", p.name());
+        assert_eq!(est.get(other), 1.0, "{}: estimate {est:?}", p.name());
+    }
+}

@@ -199,12 +199,13 @@ fn write_episodes(csv: &mut String, plant: &str, ctrl: &str, seeds: &[u64], eps:
 
 fn settings_line(p: &PlannerOpts) -> String {
     format!(
-        "planner {:?} (candidates {}), horizon {} periods, model {} elements × {} steps/period",
+        "planner {:?} (candidates {}), horizon {} periods, model {} elements × {} steps/period{}",
         p.planner,
         p.candidates.map_or("default".into(), |c| c.to_string()),
         p.horizon,
         p.model_elements,
-        p.model_steps
+        p.model_steps,
+        if p.adapt { ", K_b and μ_t re-fitted online" } else { "" }
     )
 }
 

@@ -55,6 +55,9 @@ pub struct PlannerOpts {
     /// Simulator steps per period of the planning model
     #[arg(long, default_value_t = MpcSettings::default().model_steps)]
     pub model_steps: usize,
+    /// Re-fit the model's K_b and μ_t online from the plant's observed motion
+    #[arg(long)]
+    pub adapt: bool,
 }
 
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -82,6 +85,7 @@ impl PlannerOpts {
             seed,
             model_elements: self.model_elements,
             model_steps: self.model_steps,
+            adapt: self.adapt,
             ..MpcSettings::default()
         })
     }
@@ -166,6 +170,7 @@ pub fn run(a: NavigateArgs) -> Exit {
         planner: &mpc.settings,
         max_bias: plant.max_bias(),
         model_periods: mpc.model_periods,
+        estimate: mpc.fitted(),
         bodies: [start_body, end_body],
     };
     let files = match snakec_emit::navigation::files(&run) {

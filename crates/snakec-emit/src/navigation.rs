@@ -25,6 +25,8 @@ pub struct NavRun<'a> {
     pub max_bias: f64,
     /// Model periods the planner simulated.
     pub model_periods: u64,
+    /// With adaptation, the final K_b and μ_t factors it fitted.
+    pub estimate: Option<[f64; 2]>,
     /// The body at the start and at the end (element midpoints), for the plot.
     pub bodies: [Vec<[f64; 2]>; 2],
 }
@@ -96,6 +98,9 @@ pub fn summary(run: &NavRun) -> String {
             "model_steps_per_period": p.model_steps,
             "model_periods": run.model_periods,
             "model_periods_per_step": r(run.model_periods as f64 / steps),
+            "adapt": p.adapt,
+            "fitted_k_b_factor": run.estimate.map(|e| e[0]),
+            "fitted_mu_t_factor": run.estimate.map(|e| e[1]),
         },
     }))
 }

@@ -30,6 +30,7 @@ pub struct Planner {
     seed: u64,
     model_elements: usize,
     model_steps: usize,
+    adapt: bool,
 }
 
 impl Planner {
@@ -46,6 +47,7 @@ impl Planner {
             seed: self.seed,
             model_elements: self.model_elements,
             model_steps: self.model_steps,
+            adapt: self.adapt,
             ..MpcSettings::default()
         })
     }
@@ -130,6 +132,7 @@ pub fn navigate<'py>(
             planner: &mpc.settings,
             max_bias: plant.max_bias(),
             model_periods: mpc.model_periods,
+            estimate: mpc.fitted(),
             bodies: [start_body, plant.sim.body_points()],
         };
         let files =

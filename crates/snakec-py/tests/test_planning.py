@@ -64,6 +64,17 @@ def test_navigate_from_a_path_with_overrides_equals_the_cli_with_set(root, tmp_p
     assert got.summary == json.loads((tmp_path / "c.json").read_text())
 
 
+def test_navigate_with_adaptation_equals_the_cli(root, tmp_path, monkeypatch):
+    monkeypatch.chdir(root)
+    run_cli("navigate", "designs/nav2023.toml", "--target", "0.3,0.2", "--adapt", "-o", tmp_path / "a.csv")
+    got = snakec.navigate(target=(0.3, 0.2), adapt=True)
+    assert got.summary == json.loads((tmp_path / "a.json").read_text())
+    assert got.summary["planner"]["adapt"] is True
+    assert got.summary["planner"]["fitted_k_b_factor"] in (0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3)
+    with pytest.raises(TypeError, match="adapt"):
+        snakec.navigate(adapt=1)
+
+
 def test_the_random_planner_is_deterministic_in_its_seed():
     kw = dict(target=(0.0, 0.5), planner="random", candidates=10)
     a, b, c = (snakec.navigate(seed=s, **kw) for s in (3, 3, 4))

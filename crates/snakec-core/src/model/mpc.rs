@@ -11,13 +11,20 @@
 //! task's own reward (eq 4.13–4.14: distance, deflection and the success reward), so the
 //! planner optimises what the learners are trained on.
 //!
+//! With `adapt`, the planner also re-fits K_b and μ_t of its models online
+//! ([`Adaptation`]): after every period it replays the action it chose from where the
+//! plant was, on models with each parameter scaled by a factor from
+//! [`ADAPT_FACTORS`], and keeps the factors whose prediction matched the plant's COM
+//! motion best (a running, forgetting sum of squared errors). K_b is fitted first, then
+//! μ_t with K_b at its estimate.
+//!
 //! Candidates ([`Candidates`]): a grid over (b_a1, b_a2) for both wave directions,
 //! random shooting, or the cross-entropy method. Random candidates always include the
 //! previous action (a warm start). The rollouts run in parallel (rayon); the draws are
 //! made before them, from one seeded generator, so decisions do not depend on the
 //! thread count.
 
-use super::navigation::{Action, NavEnv, NavSettings};
+use super::navigation::{Action, Mismatch, NavEnv, NavSettings, NavSnapshot, Parameter};
 use super::Instance;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
@@ -138,6 +145,56 @@ pub struct MpcSettings {
     /// Resolution of the planning model: body elements and steps per period.
     pub model_elements: usize,
     pub model_steps: usize,
+    /// Re-fit K_b and μ_t of the models online from the plant's observed motion.
+    pub adapt: bool,
+}
+
+/// The factors on K_b and μ_t that adaptation chooses among.
+pub const ADAPT_FACTORS: [f64; 7] = [0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3];
+
+/// Forgetting factor of the adaptation's running error, per period.
+const ADAPT_MEMORY: f64 = 0.8;
+
+/// The online fit of K_b and μ_t: where the plant was at the last decision, what was
+/// played, and each factor's running prediction error.
+pub struct Adaptation {
+    /// One model per factor.
+    models: Vec<NavEnv>,
+    last: Option<(NavSnapshot, Action)>,
+    errors: [[f64; ADAPT_FACTORS.len()]; 2],
+    /// The current estimate (the factors the planning models use).
+    pub estimate: Mismatch,
+}
+
+impl Adaptation {
+    /// Scores each factor of one parameter by replaying the last period, and returns the best.
+    fn fit(&mut self, p: Parameter, k: usize, plant: &NavEnv) -> f64 {
+        let Some((snap, a)) = &self.last else { return self.estimate.get(p) };
+        let seen = plant.pose();
+        let est = self.estimate;
+        let errs: Vec<f64> = self
+            .models
+            .par_iter_mut()
+            .zip(ADAPT_FACTORS.par_iter())
+            .map(|(m, &f)| {
+                m.set_mismatch(est.with(p, f));
+                m.restore(snap);
+                m.step(*a);
+                let q = m.pose();
+                // Position error plus the heading error over half a body length.
+                let half = 0.25;
+                (q[0] - seen[0]).powi(2) + (q[1] - seen[1]).powi(2) + (half * (q[2] - seen[2])).powi(2)
+            })
+            .collect();
+        let mut best = 0;
+        for (i, e) in errs.iter().enumerate() {
+            self.errors[k][i] = ADAPT_MEMORY * self.errors[k][i] + e;
+            if self.errors[k][i] < self.errors[k][best] {
+                best = i;
+            }
+        }
+        ADAPT_FACTORS[best]
+    }
 }
 
 impl Default for MpcSettings {
@@ -151,6 +208,7 @@ impl Default for MpcSettings {
             seed: 0,
             model_elements: 36,
             model_steps: 40,
+            adapt: false,
         }
     }
 }
@@ -163,6 +221,7 @@ pub struct Mpc {
     last: Action,
     /// Model periods simulated so far (the planning cost, machine-independent).
     pub model_periods: u64,
+    pub adaptation: Option<Adaptation>,
 }
 
 impl Mpc {
@@ -189,7 +248,20 @@ impl Mpc {
         let models = (0..settings.candidates.round_size())
             .map(|_| NavEnv::from_instance(inst, model.clone()))
             .collect::<Result<_, _>>()?;
+        let adaptation = if settings.adapt {
+            let models =
+                ADAPT_FACTORS.iter().map(|_| NavEnv::from_instance(inst, model.clone())).collect::<Result<_, _>>()?;
+            Some(Adaptation {
+                models,
+                last: None,
+                errors: [[0.0; ADAPT_FACTORS.len()]; 2],
+                estimate: Mismatch::default(),
+            })
+        } else {
+            None
+        };
         Ok(Mpc {
+            adaptation,
             settings,
             models,
             rng: Xoshiro256PlusPlus::seed_from_u64(settings.seed),
@@ -203,6 +275,49 @@ impl Mpc {
         self.settings.seed = seed;
         self.rng = Xoshiro256PlusPlus::seed_from_u64(seed);
         self.last = Action { b1: 0.0, b2: 0.0, c: 1.0 };
+        if let Some(ad) = &mut self.adaptation {
+            ad.last = None;
+            ad.errors = [[0.0; ADAPT_FACTORS.len()]; 2];
+            ad.estimate = Mismatch::default();
+        }
+        self.set_models(Mismatch::default());
+    }
+
+    /// Makes every planning model the plant `m`.
+    fn set_models(&mut self, m: Mismatch) {
+        for model in &mut self.models {
+            if model.mismatch() != m {
+                model.set_mismatch(m);
+            }
+        }
+    }
+
+    /// Updates the K_b and μ_t estimate from the period the plant just played.
+    fn adapt(&mut self, plant: &NavEnv) {
+        let Some(ad) = &mut self.adaptation else { return };
+        if ad.last.is_some() {
+            let kb = ad.fit(Parameter::KB, 0, plant);
+            ad.estimate = ad.estimate.with(Parameter::KB, kb);
+            let mu = ad.fit(Parameter::MuT, 1, plant);
+            ad.estimate = ad.estimate.with(Parameter::MuT, mu);
+            self.model_periods += 2 * ADAPT_FACTORS.len() as u64;
+        }
+        let est = ad.estimate;
+        self.set_models(est);
+    }
+
+    /// Remembers where the plant is and what it will play, for the next fit.
+    fn remember(&mut self, plant: &NavEnv, a: Action) {
+        let Some(ad) = &mut self.adaptation else { return };
+        let anchor = &mut ad.models[0];
+        anchor.set_mismatch(Mismatch::default());
+        anchor.sync(plant);
+        ad.last = Some((anchor.snapshot(), a));
+    }
+
+    /// With adaptation, the fitted factors on K_b and μ_t.
+    pub fn fitted(&self) -> Option<[f64; 2]> {
+        self.adaptation.as_ref().map(|a| [a.estimate.k_b, a.estimate.mu_t])
     }
 
     /// b_m of the model, Pa.
@@ -212,6 +327,7 @@ impl Mpc {
 
     /// The action for the plant's next period.
     pub fn act(&mut self, plant: &NavEnv) -> Action {
+        self.adapt(plant);
         let bm = self.max_bias();
         let best = match self.settings.candidates {
             Candidates::Grid { per_axis } => {
@@ -230,6 +346,7 @@ impl Mpc {
             Candidates::Cem { n, elites, iterations } => self.cem(plant, n, elites, iterations, bm),
         };
         self.last = best;
+        self.remember(plant, best);
         best
     }
 

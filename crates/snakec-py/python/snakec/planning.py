@@ -21,7 +21,8 @@ Planner keywords (``navigate`` and ``evaluate``):
 - ``iterations``, ``elites``: cem's rounds per decision (default 3) and elites per round
   (default 5); only the cem planner takes them;
 - ``seed`` (``navigate`` only): the seed of the planner's draws (random, cem);
-- ``model_elements``, ``model_steps``: the planning model's resolution.
+- ``model_elements``, ``model_steps``: the planning model's resolution;
+- ``adapt``: re-fit the model's K_b and μ_t online from the plant's motion.
 """
 
 from __future__ import annotations
@@ -64,7 +65,13 @@ def _int(name: str, value, minimum: int, maximum: int | None = None) -> int:
     return v
 
 
-def _planner(planner, candidates, horizon, iterations, elites, seed, model_elements, model_steps) -> dict:
+def _bool(name: str, value) -> bool:
+    if not isinstance(value, bool):
+        raise TypeError(f"{name} must be a bool, not {type(value).__name__}")
+    return value
+
+
+def _planner(planner, candidates, horizon, iterations, elites, seed, model_elements, model_steps, adapt) -> dict:
     if not isinstance(planner, str):
         raise TypeError(f"planner must be a str ('grid', 'random' or 'cem'), not {type(planner).__name__}")
     if planner not in _PLANNERS:
@@ -78,6 +85,7 @@ def _planner(planner, candidates, horizon, iterations, elites, seed, model_eleme
         seed=_int("seed", seed, 0, _U64 - 1),
         model_elements=_int("model_elements", model_elements, 8),
         model_steps=_int("model_steps", model_steps, 1),
+        adapt=_bool("adapt", adapt),
     )
 
 
@@ -141,6 +149,7 @@ def navigate(
     seed: int = 0,
     model_elements: int = 36,
     model_steps: int = 40,
+    adapt: bool = False,
     overrides: Mapping[str, Any] | None = None,
 ) -> Navigation:
     """Drives the design's robot from the origin (heading along +x) to ``target``
@@ -149,7 +158,7 @@ def navigate(
     ValueError for a design that cannot navigate, bad planner settings or a target
     within the arrival radius (0.03 m) of the start."""
     goal = _target(target)
-    settings = _planner(planner, candidates, horizon, iterations, elites, seed, model_elements, model_steps)
+    settings = _planner(planner, candidates, horizon, iterations, elites, seed, model_elements, model_steps, adapt)
     d = _design(design, overrides)
     report, run = _native.navigate(d.name, d.text, list(d.overrides), goal, settings)
     diags = _raise_on_errors(report)
@@ -235,6 +244,7 @@ def evaluate(
     elites: int | None = None,
     model_elements: int = 36,
     model_steps: int = 40,
+    adapt: bool = False,
     overrides: Mapping[str, Any] | None = None,
 ) -> Evaluation:
     """Scores controllers by the Table 4.1 protocol, as ``snakec evaluate``: every
@@ -252,7 +262,7 @@ def evaluate(
     ss = _seeds(seeds)
     mm = _mismatch(mismatch)
     # The planner's seed is replaced by each episode's, so any value gives the same.
-    settings = _planner(planner, candidates, horizon, iterations, elites, 0, model_elements, model_steps)
+    settings = _planner(planner, candidates, horizon, iterations, elites, 0, model_elements, model_steps, adapt)
     d = _design(design, overrides)
     report, out = _native.evaluate(d.name, d.text, list(d.overrides), names, n, tseed, ss, mm, settings)
     diags = _raise_on_errors(report)
