@@ -6,9 +6,8 @@
 
 use super::{load_sources, print_diagnostics, progress_bar, usage_error, DesignOpts, Exit};
 use snakec_core::design::units::{parse_quantity, Dim};
-use snakec_core::model::evaluation;
-use snakec_core::model::mpc::{CandidateKind, Candidates, Mpc, MpcSettings};
-use snakec_core::model::navigation::{NavEnv, NavSettings};
+use snakec_core::model::mpc::{self, CandidateKind, Candidates, MpcSettings};
+use snakec_core::model::navigation::NavSettings;
 use snakec_core::model::Instance;
 use std::path::{Path, PathBuf};
 
@@ -139,41 +138,23 @@ pub fn run(a: NavigateArgs) -> Exit {
         Ok(i) => i,
         Err(exit) => return exit,
     };
-    let task = NavSettings::for_design(&inst.design);
-    let built = NavEnv::from_instance(&inst, task.clone()).and_then(|p| Ok((p, Mpc::new(&inst, settings, &task)?)));
-    let (mut plant, mut mpc) = match built {
-        Ok(x) => x,
-        Err(e) => return usage_error(format!("{e}; see docs/rl.md for what navigation needs")),
-    };
-    let d0 = (target[0].powi(2) + target[1].powi(2)).sqrt();
-    if d0 <= task.target_radius {
-        return usage_error(format!(
-            "--target is {:.0} mm from the start, inside the {:.0} mm neighbourhood that counts as arrived",
-            d0 * 1e3,
-            task.target_radius * 1e3
-        ));
-    }
-    let bar = progress_bar((task.time_limit / plant.period()).ceil() as u64, "periods");
+    let bar = progress_bar(
+        (NavSettings::for_design(&inst.design).time_limit / inst.design.waveform.period) as u64,
+        "periods",
+    );
     let cpu = std::time::Instant::now();
-    let mut ctrl = Progress { mpc: &mut mpc, bar: &bar };
-    plant.reset(target);
-    let start_body = plant.sim.body_points();
-    let episode = evaluation::episode(&mut plant, &mut ctrl, target, settings.seed, true);
+    let tick = || {
+        bar.inc(1);
+        true
+    };
+    let nav = match mpc::navigate(&inst, settings, target, &tick) {
+        Ok(n) => n.expect("never stopped"),
+        Err(e) => return usage_error(e),
+    };
     let wall = cpu.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let end_body = plant.sim.body_points();
     let name = inst.design.name.clone();
-    let run = snakec_emit::navigation::NavRun {
-        design: &name,
-        episode: &episode,
-        task: &task,
-        planner: &mpc.settings,
-        max_bias: plant.max_bias(),
-        model_periods: mpc.model_periods,
-        estimate: mpc.fitted(),
-        bodies: [start_body, end_body],
-    };
-    let files = match snakec_emit::navigation::files(&run) {
+    let files = match snakec_emit::navigation::files(&snakec_emit::navigation::NavRun::of(&name, &nav)) {
         Ok(f) => f,
         Err(e) => return usage_error(format!("cannot draw the path: {e}")),
     };
@@ -187,37 +168,21 @@ pub fn run(a: NavigateArgs) -> Exit {
     {
         return exit;
     }
-    let outcome = if episode.success { "reached" } else { "not reached" };
+    let outcome = if nav.episode.success { "reached" } else { "not reached" };
     eprintln!(
         "{name}: target ({:.3}, {:.3}) m {outcome} in {:.1} s ({} periods), v_avg {:.4} m/s (Table 4.1's BER: {}); \
          planning {:.2} s wall for {} model periods; wrote {}, {}, {}",
         target[0],
         target[1],
-        episode.time,
-        episode.steps,
-        episode.v_avg,
+        nav.episode.time,
+        nav.episode.steps,
+        nav.episode.v_avg,
         snakec_emit::navigation::TABLE_4_1_BER_V_AVG,
         wall,
-        mpc.model_periods,
+        nav.model_periods,
         csv_path.display(),
         svg_path.display(),
         json_path.display()
     );
     Exit::Ok
-}
-
-/// The planner, ticking the progress bar once per period.
-struct Progress<'a> {
-    mpc: &'a mut Mpc,
-    bar: &'a indicatif::ProgressBar,
-}
-
-impl evaluation::Controller for Progress<'_> {
-    fn begin(&mut self, seed: u64) {
-        self.mpc.begin(seed);
-    }
-    fn act(&mut self, plant: &NavEnv) -> snakec_core::model::navigation::Action {
-        self.bar.inc(1);
-        self.mpc.act(plant)
-    }
 }

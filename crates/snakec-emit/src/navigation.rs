@@ -8,7 +8,7 @@ use super::simulation::floor_chart;
 use plotters::prelude::*;
 use serde_json::json;
 use snakec_core::model::evaluation::Episode;
-use snakec_core::model::mpc::{Candidates, MpcSettings};
+use snakec_core::model::mpc::{Candidates, MpcSettings, Navigation};
 use snakec_core::model::navigation::NavSettings;
 use std::fmt::Write;
 
@@ -28,7 +28,23 @@ pub struct NavRun<'a> {
     /// With adaptation, the final K_b and μ_t factors it fitted.
     pub estimate: Option<[f64; 2]>,
     /// The body at the start and at the end (element midpoints), for the plot.
-    pub bodies: [Vec<[f64; 2]>; 2],
+    pub bodies: &'a [Vec<[f64; 2]>; 2],
+}
+
+impl<'a> NavRun<'a> {
+    /// The run of `snakec navigate` on the design named `design`.
+    pub fn of(design: &'a str, nav: &'a Navigation) -> NavRun<'a> {
+        NavRun {
+            design,
+            episode: &nav.episode,
+            task: &nav.task,
+            planner: &nav.settings,
+            max_bias: nav.max_bias,
+            model_periods: nav.model_periods,
+            estimate: nav.fitted,
+            bodies: &nav.bodies,
+        }
+    }
 }
 
 /// The three files: (CSV, SVG, JSON).

@@ -13,7 +13,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use snakec_core::model::evaluation::{self, Controller, Episode, RandomPolicy, Scores};
-use snakec_core::model::mpc::{CandidateKind, Candidates, Mpc, MpcSettings};
+use snakec_core::model::mpc::{self, CandidateKind, Candidates, Mpc, MpcSettings};
 use snakec_core::model::navigation::{Action, Mismatch, NavEnv, NavSettings};
 use snakec_core::model::Instance;
 use std::sync::atomic::Ordering;
@@ -109,35 +109,12 @@ pub fn navigate<'py>(
         let settings = planner.settings()?;
         let (inst, d) = instance(name, text, &overrides);
         let Some(inst) = inst else { return Ok((d, None)) };
-        let task = NavSettings::for_design(&inst.design);
-        let mut plant = plant_of(&inst, &task)?;
-        let mut mpc = Mpc::new(&inst, settings, &task)?;
-        let d0 = (target[0].powi(2) + target[1].powi(2)).sqrt();
-        if d0 <= task.target_radius {
-            return Err(format!(
-                "target is {:.0} mm from the start, inside the {:.0} mm neighbourhood that counts as arrived",
-                d0 * 1e3,
-                task.target_radius * 1e3
-            )
-            .into());
-        }
-        plant.reset(target);
-        let start_body = plant.sim.body_points();
-        let episode = evaluation::episode_while(&mut plant, &mut mpc, target, settings.seed, true, &keep_going)
-            .ok_or(Stop::Cancelled)?;
-        let run = snakec_emit::navigation::NavRun {
-            design: &inst.design.name,
-            episode: &episode,
-            task: &task,
-            planner: &mpc.settings,
-            max_bias: plant.max_bias(),
-            model_periods: mpc.model_periods,
-            estimate: mpc.fitted(),
-            bodies: [start_body, plant.sim.body_points()],
-        };
+        let nav = mpc::navigate(&inst, settings, target, &keep_going)?.ok_or(Stop::Cancelled)?;
+        let run = snakec_emit::navigation::NavRun::of(&inst.design.name, &nav);
         let files =
             snakec_emit::navigation::files(&run).map_err(|e| Stop::Error(format!("cannot draw the path: {e}")))?;
-        let out = NavOut { max_bias: plant.max_bias(), steps_per_period: task.steps_per_period, files, episode };
+        let out =
+            NavOut { max_bias: nav.max_bias, steps_per_period: nav.task.steps_per_period, files, episode: nav.episode };
         Ok((d, Some(out)))
     })?;
     let (d, out) = r.map_err(raise)?;

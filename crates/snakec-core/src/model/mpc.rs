@@ -24,6 +24,7 @@
 //! made before them, from one seeded generator, so decisions do not depend on the
 //! thread count.
 
+use super::evaluation::{episode_while, Episode};
 use super::navigation::{Action, Mismatch, NavEnv, NavSettings, NavSnapshot, Parameter};
 use super::Instance;
 use rand::rngs::Xoshiro256PlusPlus;
@@ -410,6 +411,64 @@ impl Mpc {
         }
         (cands[best], scores)
     }
+}
+
+/// A closed-loop run to one target, as `snakec navigate` reports it.
+pub struct Navigation {
+    pub episode: Episode,
+    /// The plant's task (the design's `[simulation]` resolution).
+    pub task: NavSettings,
+    pub settings: MpcSettings,
+    /// b_m, Pa.
+    pub max_bias: f64,
+    /// Model periods the planner simulated.
+    pub model_periods: u64,
+    /// With adaptation, the fitted factors on K_b and μ_t.
+    pub fitted: Option<[f64; 2]>,
+    /// The body at the start and at the end (element midpoints).
+    pub bodies: [Vec<[f64; 2]>; 2],
+}
+
+/// Drives a design's robot from the origin to `target` with the planner, on the plant
+/// of [`NavSettings::for_design`]. `keep_going` is asked before every period; `Ok(None)`
+/// if it said no. Errors: a design that cannot navigate, a target inside the arrival
+/// radius, or settings the planner refuses.
+pub fn navigate(
+    inst: &Instance,
+    settings: MpcSettings,
+    target: [f64; 2],
+    keep_going: &dyn Fn() -> bool,
+) -> Result<Option<Navigation>, String> {
+    let task = NavSettings::for_design(&inst.design);
+    let mut plant = NavEnv::from_instance(inst, task.clone())
+        .map_err(|e| format!("{e}; see docs/rl.md for what navigation needs"))?;
+    let mut mpc = Mpc::new(inst, settings, &task)?;
+    let d0 = (target[0].powi(2) + target[1].powi(2)).sqrt();
+    if !d0.is_finite() || d0 <= task.target_radius {
+        return Err(format!(
+            "the target is {:.0} mm from the start, {}",
+            d0 * 1e3,
+            if d0.is_finite() {
+                format!("inside the {:.0} mm neighbourhood that counts as arrived", task.target_radius * 1e3)
+            } else {
+                "not a finite distance".into()
+            }
+        ));
+    }
+    plant.reset(target);
+    let start = plant.sim.body_points();
+    let Some(episode) = episode_while(&mut plant, &mut mpc, target, settings.seed, true, keep_going) else {
+        return Ok(None);
+    };
+    Ok(Some(Navigation {
+        episode,
+        task,
+        settings: mpc.settings,
+        max_bias: plant.max_bias(),
+        model_periods: mpc.model_periods,
+        fitted: mpc.fitted(),
+        bodies: [start, plant.sim.body_points()],
+    }))
 }
 
 /// The discounted return of holding `a` for `horizon` periods from the plant's state,
