@@ -127,6 +127,8 @@ INTERRUPT = textwrap.dedent(
     try:
         if kind == "sweep":
             snakec.sweep(design, vary={"waveform.bend": "0deg..150deg:0.001deg", "spiral.twist": "1deg..30deg:0.01deg"}, format="numpy")
+        elif kind == "evaluate":
+            snakec.evaluate(design, controllers=("mpc",), targets=50, seeds=(0, 1, 2))
         else:
             snakec.simulate(design, periods=40000)
     except KeyboardInterrupt:
@@ -138,7 +140,9 @@ INTERRUPT = textwrap.dedent(
 )
 
 
-@pytest.mark.parametrize("kind,design", [("sweep", "spiral6.toml"), ("simulate", "nav2023.toml")])
+@pytest.mark.parametrize(
+    "kind,design", [("sweep", "spiral6.toml"), ("simulate", "nav2023.toml"), ("evaluate", "nav2023.toml")]
+)
 def test_ctrl_c_interrupts_a_long_call_within_half_a_second(kind, design, tmp_path):
     script = tmp_path / "long.py"
     script.write_text(INTERRUPT)

@@ -1,14 +1,10 @@
 """snakec.navigate and snakec.evaluate: the CLI's files and rows bit for bit, the
-planner's determinism, the plant mismatch, Ctrl-C, and the argument errors."""
+planner's determinism, the plant mismatch and the argument errors (Ctrl-C is in
+test_errors.py, with the other long calls)."""
 
 import csv
 import json
 import math
-import signal
-import subprocess
-import sys
-import textwrap
-import time
 
 import numpy as np
 import pytest
@@ -133,35 +129,6 @@ def test_a_mismatch_changes_the_plant_as_the_cli_does(root, tmp_path, monkeypatc
     assert perturbed.columns["distance"][0] != nominal.columns["distance"][0]
     # A factor of 1 is the nominal plant.
     assert snakec.evaluate(mismatch={"mu_t": 1.0}, **kw).columns["return"][0] == nominal.columns["return"][0]
-
-
-INTERRUPT = textwrap.dedent(
-    """
-    import sys, time, snakec
-    print("start", flush=True)
-    try:
-        snakec.evaluate(controllers=("mpc",), targets=50, seeds=(0, 1, 2))
-    except KeyboardInterrupt:
-        print("interrupted", time.monotonic(), flush=True)
-        sys.exit(0)
-    sys.exit(1)
-    """
-)
-
-
-def test_ctrl_c_stops_an_evaluation_within_half_a_second(tmp_path):
-    script = tmp_path / "long.py"
-    script.write_text(INTERRUPT)
-    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "start"
-    time.sleep(1.5)  # inside the first episodes
-    sent = time.monotonic()
-    p.send_signal(signal.SIGINT)
-    out, _ = p.communicate(timeout=30)
-    assert p.returncode == 0, out
-    word, at = out.split()
-    assert word == "interrupted"
-    assert float(at) - sent < 0.5, f"KeyboardInterrupt {float(at) - sent:.3f} s after SIGINT"
 
 
 @pytest.mark.parametrize(
