@@ -100,17 +100,33 @@ impl PressureDrive {
         }
     }
 
-    /// d/dt of [`pressure`](Self::pressure), by a central difference over ±10⁻⁶·T: the
-    /// piecewise-linear drive has kinks, and this gives the mean slope across them.
+    /// d/dt of [`pressure`](Self::pressure) just before `t` (the steady bias does not
+    /// change it): [`base_rate`](Self::base_rate).
     pub fn rate(&self, k: usize, t: f64) -> f64 {
-        let h = 1e-6 * self.period;
-        (self.pressure(k, t + h) - self.pressure(k, t - h)) / (2.0 * h)
+        self.base_rate(k, t)
     }
 
-    /// d/dt of [`base`](Self::base), as [`rate`](Self::rate).
+    /// d/dt of [`base`](Self::base) just before `t`, Pa/s. At a kink of the
+    /// piecewise-linear drive this is the slope of the ramp that ends there (to within
+    /// 10⁻⁹ of a sample, for a clock that rounds), which an implicit step ending at `t`
+    /// needs: the mean of the two slopes made the serpentine speed converge only to
+    /// first order in dt (docs/sweep.md has the measurements).
     pub fn base_rate(&self, k: usize, t: f64) -> f64 {
-        let h = 1e-6 * self.period;
-        (self.base(k, t + h) - self.base(k, t - h)) / (2.0 * h)
+        let p = self.paths.max(1) as f64;
+        let u = (t / self.period).rem_euclid(1.0);
+        match self.kind {
+            WaveKind::Sinusoidal => {
+                let arg = self.c() * TAU * u + TAU * (k as f64 - 1.0) / p;
+                0.5 * self.amplitude * arg.cos() * self.c() * TAU / self.period
+            }
+            _ => {
+                let x = u * p - self.phase.sign() * (k as f64 - 1.0);
+                // The ramp from sample q0 to q0 + 1 that ends at or after x.
+                let q0 = (x - 1e-9).ceil() - 1.0;
+                let level = |q: f64| if (q.rem_euclid(p)) < (p / 2.0).floor() { 1.0 } else { 0.0 };
+                self.amplitude * (level(q0 + 1.0) - level(q0)) * p / self.period
+            }
+        }
     }
 
     /// Highest pressure the drive commands, Pa.
@@ -225,6 +241,28 @@ mod tests {
 
     fn drive(kind: WaveKind, phase: Phase) -> PressureDrive {
         PressureDrive { kind, paths: 4, amplitude: 100.0, period: 1.0, phase, steer: Steer::None, bias: 0.0 }
+    }
+
+    #[test]
+    fn the_rate_is_the_slope_just_before_t() {
+        for kind in [WaveKind::PiecewiseLinear, WaveKind::Sinusoidal] {
+            for phase in [Phase::Lag, Phase::Lead] {
+                let d = drive(kind, phase);
+                for k in 1..=4 {
+                    for i in 0..200 {
+                        // A central difference away from the kinks (t = q/4)...
+                        let t = (i as f64 + 0.37) / 100.0;
+                        let h = 1e-6;
+                        let fd = (d.pressure(k, t + h) - d.pressure(k, t - h)) / (2.0 * h);
+                        assert!((d.rate(k, t) - fd).abs() < 1e-4, "{kind:?} {phase:?} path {k} t {t}");
+                        // ...and a backward one at every time, kinks included.
+                        let t = i as f64 / 8.0;
+                        let back = (d.pressure(k, t) - d.pressure(k, t - h)) / h;
+                        assert!((d.rate(k, t) - back).abs() < 1e-2, "{kind:?} {phase:?} path {k} t {t}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
