@@ -10,6 +10,7 @@ pub mod cable_steps;
 pub mod chain;
 pub mod evaluation;
 pub mod friction;
+pub mod locomotion;
 pub mod mpc;
 pub mod navigation;
 pub mod pcc;

@@ -1030,9 +1030,18 @@ impl Curvature for DesignCurvature {
 /// Builds the simulator of a planar design (`None` for other families, or a pressure
 /// drive without an air-path map).
 pub fn for_design(d: &Design, map: Option<&super::airpath::AirPathMap>) -> Option<Serpentine<DesignCurvature>> {
+    with_elements(d, map, elements_for(d))
+}
+
+/// [`for_design`] on `n` elements instead of the design's `simulation.body_points`.
+pub fn with_elements(
+    d: &Design,
+    map: Option<&super::airpath::AirPathMap>,
+    n: usize,
+) -> Option<Serpentine<DesignCurvature>> {
     let Body::Planar(p) = &d.body else { return None };
     let params = params_for(d)?;
-    let n = elements_for(d);
+    let n = n.max(8);
     let curvature = match d.waveform.kind {
         WaveKind::Curvature => DesignCurvature::Wave(CurvatureWave::new(
             d.waveform.epsilon?,

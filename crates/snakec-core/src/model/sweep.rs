@@ -20,7 +20,7 @@ use crate::design::spec::{self, Ty};
 use crate::design::units::{self, Dim};
 use crate::design::{self, Arrangement, Body, Design, Family};
 use crate::diag::{Diagnostic, FileId, Sources};
-use crate::model::{arm, cable, friction, spiral};
+use crate::model::{arm, cable, friction, locomotion, spiral};
 use rayon::prelude::*;
 
 /// One varied field.
@@ -86,6 +86,11 @@ pub enum Metric {
     MuF,
     MuB,
     MuT,
+    Speed,
+    TurningRate,
+    GaitTravelAngle,
+    LateralDrift,
+    WorkPerMetre,
 }
 
 /// (metric, name, unit, family or None for any design with a skin, description).
@@ -140,6 +145,29 @@ pub const METRICS: &[(Metric, &str, &str, Option<Family>, &str)] = &[
     (Metric::MuF, "mu_f", "1", None, "effective forward friction of the skin"),
     (Metric::MuB, "mu_b", "1", None, "effective backward friction of the skin"),
     (Metric::MuT, "mu_t", "1", None, "effective transverse friction of the skin"),
+    (Metric::Speed, "speed", "m/s", Some(Family::Planar), "COM speed, serpentine dynamics eq 4.3-4.8"),
+    (Metric::TurningRate, "turning_rate", "rad/s", Some(Family::Planar), "mean turning rate (positive: left)"),
+    (
+        Metric::GaitTravelAngle,
+        "travel_angle",
+        "rad",
+        Some(Family::Planar),
+        "direction of travel relative to the heading (positive: left; pi: tail first)",
+    ),
+    (
+        Metric::LateralDrift,
+        "lateral_drift",
+        "m/s",
+        Some(Family::Planar),
+        "COM velocity across the heading (positive: left)",
+    ),
+    (
+        Metric::WorkPerMetre,
+        "work_per_metre",
+        "J/m",
+        Some(Family::Planar),
+        "supply p.dV work per metre travelled (pneumatic drives)",
+    ),
 ];
 
 impl Metric {
@@ -147,8 +175,20 @@ impl Metric {
         METRICS.iter().find(|m| m.0 == self).map_or("", |m| m.1)
     }
 
-    pub fn parse(s: &str) -> Option<Metric> {
-        METRICS.iter().find(|m| m.1 == s).map(|m| m.0)
+    /// The metric of that name, preferring the one that applies to `d` (`travel_angle`
+    /// names the spiral's eq 5.26 angle and a planar gait's).
+    pub fn parse(s: &str, d: &Design) -> Option<Metric> {
+        let mut named = METRICS.iter().filter(|m| m.1 == s).map(|m| m.0);
+        let first = named.next()?;
+        Some(std::iter::once(first).chain(named).find(|m| m.applies(d)).unwrap_or(first))
+    }
+
+    /// Whether the metric comes from the serpentine simulator (milliseconds a point).
+    pub fn is_gait(self) -> bool {
+        matches!(
+            self,
+            Metric::Speed | Metric::TurningRate | Metric::GaitTravelAngle | Metric::LateralDrift | Metric::WorkPerMetre
+        )
     }
 
     /// Whether the metric means something for a design.
@@ -165,8 +205,13 @@ pub fn default_metrics(d: &Design) -> Vec<Metric> {
     match d.family {
         Family::Spiral => vec![Metric::EncapsulatingRadius, Metric::Pitch, Metric::PipeSpeed],
         Family::Arm => vec![Metric::TipX, Metric::TipY, Metric::TipZ, Metric::CableContraction],
-        Family::Planar if d.skin.is_some() => vec![Metric::SkinAnisotropy, Metric::MuF, Metric::MuB, Metric::MuT],
-        Family::Planar => Vec::new(),
+        Family::Planar => vec![
+            Metric::Speed,
+            Metric::TurningRate,
+            Metric::GaitTravelAngle,
+            Metric::LateralDrift,
+            Metric::WorkPerMetre,
+        ],
     }
 }
 
@@ -176,7 +221,7 @@ pub fn default_metrics(d: &Design) -> Vec<Metric> {
 pub fn metrics_for(names: &[String], d: &Design, what: &str) -> Result<Vec<Metric>, String> {
     let mut out = Vec::new();
     for name in names {
-        match Metric::parse(name) {
+        match Metric::parse(name, d) {
             Some(m) if m.applies(d) => out.push(m),
             Some(_) => return Err(format!("{what} `{name}` does not apply to a {} design", d.family.as_str())),
             None => {
@@ -194,10 +239,38 @@ pub fn metrics_for(names: &[String], d: &Design, what: &str) -> Result<Vec<Metri
     Ok(out)
 }
 
+/// Every metric at a validated design into `out` (NaN where there is no answer), running
+/// the serpentine simulator once however many gait metrics are asked for.
+pub fn compute_all(metrics: &[Metric], d: &Design, out: &mut [f64]) {
+    let gait = metrics.iter().any(|m| m.is_gait()).then(|| locomotion::gait(d, &locomotion::Resolution::SWEEP));
+    for (slot, &m) in out.iter_mut().zip(metrics) {
+        let v = match &gait {
+            Some(g) if m.is_gait() => g.as_ref().and_then(|g| gait_metric(m, g, d)),
+            _ => compute(m, d),
+        };
+        *slot = v.unwrap_or(f64::NAN);
+    }
+}
+
+/// A gait metric from the gait of a planar design.
+fn gait_metric(m: Metric, g: &locomotion::Gait, d: &Design) -> Option<f64> {
+    match m {
+        Metric::Speed => Some(g.speed),
+        Metric::TurningRate => Some(g.turning_rate),
+        Metric::GaitTravelAngle => Some(g.travel_angle),
+        Metric::LateralDrift => Some(g.lateral_drift),
+        Metric::WorkPerMetre => g.work_per_metre(d.waveform.period),
+        _ => None,
+    }
+}
+
 /// A metric at a validated design; `None` where the model has no answer (e.g. the cable
 /// statics have no solution), which becomes an empty CSV cell.
 #[inline]
 pub fn compute(m: Metric, d: &Design) -> Option<f64> {
+    if m.is_gait() {
+        return locomotion::gait(d, &locomotion::Resolution::SWEEP).and_then(|g| gait_metric(m, &g, d));
+    }
     match (&d.body, m) {
         (Body::Spiral(s), _) => {
             let theta = d.waveform.bend.unwrap_or(0.0);
@@ -574,10 +647,10 @@ impl Plan {
     /// NaN). Chunks run in parallel; `cancel` stops the work between chunks, and the
     /// result is then `None`.
     pub fn table(&self, range: std::ops::Range<u64>, cancel: &std::sync::atomic::AtomicBool) -> Option<Table> {
-        const CHUNK: u64 = 1024;
+        let chunk = self.chunk_rows(1024);
         let width = self.axes.len() + self.metrics.len();
         let chunks: Vec<std::ops::Range<u64>> =
-            (range.start..range.end).step_by(CHUNK as usize).map(|s| s..(s + CHUNK).min(range.end)).collect();
+            (range.start..range.end).step_by(chunk as usize).map(|s| s..(s + chunk).min(range.end)).collect();
         let parts: Vec<Option<Table>> = chunks
             .into_par_iter()
             .map(|r| {
@@ -612,6 +685,17 @@ impl Plan {
             }
         }
         Some(table)
+    }
+
+    /// Rows per parallel chunk: `closed_form` for metrics of microseconds a point, and a
+    /// few rows for the simulator's milliseconds, so that the threads share the work
+    /// evenly and the progress bar moves.
+    fn chunk_rows(&self, closed_form: u64) -> u64 {
+        if self.metrics.iter().any(|m| m.is_gait()) || !self.fast {
+            4
+        } else {
+            closed_form
+        }
     }
 
     /// The base design's own value of a varied field (SI), where the design gives it as
@@ -688,12 +772,8 @@ impl Plan {
                 let ms = &mut b.metrics[r * nm..(r + 1) * nm];
                 b.valid[r] = valid;
                 if valid {
-                    let mut missing = false;
-                    for (slot, &m) in ms.iter_mut().zip(&self.metrics) {
-                        *slot = compute(m, &design).unwrap_or(f64::NAN);
-                        missing |= !slot.is_finite();
-                    }
-                    stats.no_value += missing as u64;
+                    compute_all(&self.metrics, &design, ms);
+                    stats.no_value += ms.iter().any(|x| !x.is_finite()) as u64;
                 } else {
                     stats.invalid += 1;
                     ms.fill(f64::NAN);
@@ -781,18 +861,18 @@ impl Plan {
         write: &mut (dyn FnMut(&str) -> std::io::Result<()> + Send),
         progress: &(dyn Fn(u64) + Sync),
     ) -> std::io::Result<(Stats, Vec<f64>, Option<Vec<Diagnostic>>)> {
-        const CHUNK: u64 = 8192;
         const BATCH: usize = 32;
-        let batch_rows = CHUNK * BATCH as u64;
+        let chunk = self.chunk_rows(8192);
+        let batch_rows = chunk * BATCH as u64;
         let batches: Vec<std::ops::Range<u64>> =
             (range.start..range.end).step_by(batch_rows as usize).map(|s| s..(s + batch_rows).min(range.end)).collect();
         // Text buffers are reused from batch to batch, so their pages are touched once.
         let fresh = || -> Vec<Slot> { (0..BATCH).map(|_| Slot::default()).collect() };
         let compute = |slots: &mut Vec<Slot>, r: &std::ops::Range<u64>| {
-            let used = (r.end - r.start).div_ceil(CHUNK) as usize;
+            let used = (r.end - r.start).div_ceil(chunk) as usize;
             slots[..used].par_iter_mut().enumerate().for_each(|(c, slot)| {
-                let s = r.start + c as u64 * CHUNK;
-                let e = (s + CHUNK).min(r.end);
+                let s = r.start + c as u64 * chunk;
+                let e = (s + chunk).min(r.end);
                 slot.sink.clear();
                 slot.error = None;
                 slot.stats = self.rows(s..e, &mut slot.text, collect.then_some(&mut slot.sink), &mut slot.error);
