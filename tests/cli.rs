@@ -235,9 +235,14 @@ fn completions_man_pages_and_sweep_help() {
     let listed = text(&run(&["sweep", "designs/spiral6.toml", "--list-fields"]));
     assert!(listed.contains("waveform.bend") && listed.contains("an angle (deg)"), "{listed}");
     assert!(!listed.contains("arm.") && !listed.contains("planar."), "other families' fields: {listed}");
-    for (path, _) in snakec_core::model::sweep::fields(snakec_core::design::Family::Spiral) {
+    for (path, field) in snakec_core::model::sweep::fields(snakec_core::design::Family::Spiral) {
         let path = path.replace(".N", ".0").replace(".M", ".0");
-        snakec_core::model::sweep::parse_axis(&format!("{path}=1..2:1"), snakec_core::design::Family::Spiral)
+        // A field of words is varied over some of its words, any other over a range.
+        let values = match field.ty {
+            snakec_core::design::spec::Ty::Enum(words) => words[0].to_string(),
+            _ => "1..2:1".to_string(),
+        };
+        snakec_core::model::sweep::parse_axis(&format!("{path}={values}"), snakec_core::design::Family::Spiral)
             .map(|_| ())
             .or_else(|e| if e.contains("needs a unit") || e.contains("whole number") { Ok(()) } else { Err(e) })
             .unwrap_or_else(|e| panic!("{path}: {e}"));

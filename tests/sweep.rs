@@ -163,6 +163,9 @@ fn usage_errors_exit_2() {
         ],
         vec!["designs/spiral6.toml", "--vary", "spiral.sections=1..5:0.5"],
         vec!["designs/spiral6.toml", "--vary", "arm.k_c=1N/m^2..3N/m^2:1N/m^2"],
+        vec!["designs/snake6.toml", "--vary", "waveform.steer=left,up"],
+        vec!["designs/snake6.toml", "--vary", "waveform.steer=left,left"],
+        vec!["designs/snake6.toml", "--vary", "robot.family=spiral,planar"],
     ] {
         let o = snakec().arg("sweep").args(&args).args(["-o", "target/never.csv"]).output().unwrap();
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
@@ -218,4 +221,36 @@ fn bare_field_names_resolve_as_in_the_design_brief() {
     assert!(csv.starts_with("waveform.bend,spiral.twist,"), "{csv}");
     // A bend of 0 and a twist of 0 are outside their ranges: 3 × 2 of the 4 × 3 points.
     assert_eq!(csv.lines().count(), 1 + 3 * 2, "{csv}");
+}
+
+#[test]
+fn a_field_of_words_is_varied_over_the_words_given() {
+    // Each word is what `--set` would make of it: the same metrics as one run per word.
+    let d = scratch("sweep-words");
+    let csv = sweep(
+        &d,
+        "w.csv",
+        &["designs/snake6.toml", "--vary", "skin.arrangement=CA,RA", "--metric", "mu_f", "--metric", "mu_b"],
+    );
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("skin.arrangement,mu_f,mu_b"));
+    for (line, word) in lines.zip(["CA", "RA"]) {
+        let one = sweep(
+            &d,
+            &format!("{word}.csv"),
+            &[
+                "designs/snake6.toml",
+                "--set",
+                &format!("skin.arrangement=\"{word}\""),
+                "--vary",
+                "skin.pitch=6mm..6mm:1mm",
+                "--metric",
+                "mu_f",
+                "--metric",
+                "mu_b",
+            ],
+        );
+        let want = one.lines().nth(1).unwrap().split_once(',').unwrap().1;
+        assert_eq!(line, format!("{word},{want}"));
+    }
 }

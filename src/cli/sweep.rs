@@ -1,4 +1,4 @@
-//! `snakec sweep FILE --vary PATH=START..END:STEP ... [--metric NAME ...] -o OUT.csv
+//! `snakec sweep FILE --vary PATH=START..END:STEP|PATH=WORD,... [--metric NAME ...] -o OUT.csv
 //! [--plot OUT.svg] [--shard K/N] [--threads N]`: a design-space sweep as tidy CSV.
 //!
 //! The computation is [`snakec_core::model::sweep`]; this file reads the design, writes the
@@ -14,8 +14,9 @@ use std::path::PathBuf;
 pub struct SweepArgs {
     /// Design file
     pub file: PathBuf,
-    /// A field to vary, by dotted path, with units: --vary waveform.bend=0deg..150deg:5deg
-    #[arg(long = "vary", value_name = "PATH=START..END:STEP", required_unless_present = "list_fields")]
+    /// A field to vary, by dotted path, with units: --vary waveform.bend=0deg..150deg:5deg,
+    /// or a field of words over some of them: --vary skin.arrangement=RA,CA
+    #[arg(long = "vary", value_name = "PATH=START..END:STEP|PATH=WORD,...", required_unless_present = "list_fields")]
     pub vary: Vec<String>,
     /// List every field this design's sweeps can vary, with its type and unit, and exit
     #[arg(long = "list-fields")]
@@ -201,7 +202,8 @@ fn list_fields(family: snakec_core::design::Family) -> String {
                 snakec_core::design::spec::Ty::List { item, .. } if p.ends_with(".M") => item,
                 ty => ty,
             };
-            (p, snakec_core::design::schema::type_words(ty), f.doc)
+            // The schema's words are Markdown, with escaped bars.
+            (p, snakec_core::design::schema::type_words(ty).replace("\\|", "|"), f.doc)
         })
         .collect();
     let w = rows.iter().map(|r| r.0.len()).max().unwrap_or(0);
@@ -218,10 +220,15 @@ fn list_fields(family: snakec_core::design::Family) -> String {
 /// The metrics of each family, for `sweep --help`.
 pub fn metrics_help() -> String {
     let mut out = String::from("Metrics (--metric NAME), by family:\n");
-    for (label, family) in [("spiral", Some("spiral")), ("arm", Some("arm")), ("any design with a skin", None)] {
+    for (label, family) in [
+        ("planar (the serpentine model's gait, docs/sweep.md)", Some("planar")),
+        ("spiral", Some("spiral")),
+        ("arm", Some("arm")),
+        ("any design with a skin", None),
+    ] {
         out.push_str(&format!("  {label}:\n"));
         for m in sweep::METRICS.iter().filter(|m| m.3.map(|f| f.as_str()) == family) {
-            out.push_str(&format!("    {:<28} {:>4}  {}\n", m.1, m.2, m.4));
+            out.push_str(&format!("    {:<28} {:>5}  {}\n", m.1, m.2, m.4));
         }
     }
     out.push_str("\nList the fields a design can vary with `snakec sweep DESIGN --list-fields`.");

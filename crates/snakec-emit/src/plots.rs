@@ -257,6 +257,26 @@ fn axis_label(a: &snakec_core::model::sweep::Axis) -> (String, f64) {
     }
 }
 
+/// A tick's text on the axis of a field varied over words: the word at a whole index (a
+/// cell spans its index ± ½), and nothing between.
+fn word_tick(a: &snakec_core::model::sweep::Axis, v: f64) -> String {
+    let i = v.round();
+    match a.words.get(i as usize) {
+        Some(w) if (v - i).abs() < 1e-6 && i >= 0.0 => w.to_string(),
+        _ => String::new(),
+    }
+}
+
+/// Where a cell starts on a varied field's axis: at its value, or half a step before it
+/// on a field of words, so that the word's tick sits mid-cell.
+fn cell_start(a: &snakec_core::model::sweep::Axis, v: f64) -> f64 {
+    if a.words.is_empty() {
+        v
+    } else {
+        v - 0.5
+    }
+}
+
 /// A metric's name with its unit, as the CSV states it in SI.
 fn metric_label(m: snakec_core::model::sweep::Metric) -> String {
     let unit = snakec_core::model::sweep::METRICS.iter().find(|x| x.0 == m).map_or("", |x| x.2);
@@ -350,8 +370,8 @@ pub fn sweep_svg(plan: &Plan, data: &[f64]) -> String {
         let root = SVGBackend::with_string(&mut svg, (W, H + 100)).into_drawing_area();
         let _ = root.fill(&WHITE);
         let (main, bar) = root.split_horizontally(W - 150);
-        let x = (a0.value(0) * fx, (a0.value(a0.count - 1) + a0.step) * fx);
-        let y = (a1.value(0) * fy, (a1.value(a1.count - 1) + a1.step) * fy);
+        let x = (cell_start(a0, a0.value(0)) * fx, (cell_start(a0, a0.value(a0.count - 1)) + a0.step) * fx);
+        let y = (cell_start(a1, a1.value(0)) * fy, (cell_start(a1, a1.value(a1.count - 1)) + a1.step) * fy);
         let (xr, yr) = ((x.0.min(x.1), x.0.max(x.1)), (y.0.min(y.1), y.0.max(y.1)));
         let title = metric_label(plan.metrics[0]);
         if let Ok(mut ch) = ChartBuilder::on(&main)
@@ -361,12 +381,21 @@ pub fn sweep_svg(plan: &Plan, data: &[f64]) -> String {
             .y_label_area_size(70)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         {
-            let _ = ch.configure_mesh().disable_mesh().x_desc(xl.as_str()).y_desc(yl.as_str()).draw();
+            let (wx, wy) = (|v: &f64| word_tick(a0, *v), |v: &f64| word_tick(a1, *v));
+            let mut mesh = ch.configure_mesh();
+            mesh.disable_mesh().x_desc(xl.as_str()).y_desc(yl.as_str());
+            if !a0.words.is_empty() {
+                mesh.x_label_formatter(&wx);
+            }
+            if !a1.words.is_empty() {
+                mesh.y_label_formatter(&wy);
+            }
+            let _ = mesh.draw();
             // Place cells by their grid values, so that a shard's rows plot correctly too.
             let index = |a: &snakec_core::model::sweep::Axis, v: f64| ((v - a.start) / a.step).round() as usize;
             let _ = ch.draw_series(rows.iter().filter(|r| index(a0, r[0]) % s0 == 0 && index(a1, r[1]) % s1 == 0).map(
                 |r| {
-                    let (xa, ya) = (r[0] * fx, r[1] * fy);
+                    let (xa, ya) = (cell_start(a0, r[0]) * fx, cell_start(a1, r[1]) * fy);
                     Rectangle::new(
                         [(xa, ya), (xa + a0.step * s0 as f64 * fx, ya + a1.step * s1 as f64 * fy)],
                         scale.color(r[na]).filled(),
@@ -464,7 +493,14 @@ fn sweep_lines(plan: &Plan, rows: &[&[f64]]) -> String {
             .y_label_area_size(80)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         {
-            let _ = ch.configure_mesh().x_desc(xl.as_str()).y_desc(ydesc.as_str()).draw();
+            let a0 = &plan.axes[0];
+            let wx = |v: &f64| word_tick(a0, *v);
+            let mut mesh = ch.configure_mesh();
+            mesh.x_desc(xl.as_str()).y_desc(ydesc.as_str());
+            if !a0.words.is_empty() {
+                mesh.x_label_formatter(&wx);
+            }
+            let _ = mesh.draw();
             for (pts, col) in &series {
                 let _ = ch
                     .draw_series(LineSeries::new(pts.iter().copied().filter(|p| p.1.is_finite()), col.stroke_width(2)));

@@ -65,6 +65,16 @@ impl SweepPlan {
         self.plan.columns().into_iter().map(String::from).collect()
     }
 
+    /// The words of each column that is a word axis (`skin.arrangement=RA,CA`), whose
+    /// values are indices into them; empty for every other column.
+    #[getter]
+    fn words(&self) -> Vec<Vec<String>> {
+        let mut w: Vec<Vec<String>> =
+            self.plan.axes.iter().map(|a| a.words.iter().map(|w| w.to_string()).collect()).collect();
+        w.resize(self.plan.columns().len(), Vec::new());
+        w
+    }
+
     /// Evaluates grid rows lo..hi: the valid points' columns, the counters, and the
     /// diagnostics of the first invalid point.
     fn run<'py>(&self, py: Python<'py>, lo: u64, hi: u64) -> PyResult<Rows<'py>> {

@@ -101,6 +101,8 @@ def _cli_csv(path):
         ("spiral6", {"waveform.bend": "60deg..120deg:5deg", "spiral.twist": "5deg..25deg:5deg"}),
         ("spiral6", {"spiral.radius": "20mm..30mm:5mm"}),  # 30 mm is refused: no row
         ("arm2", {"poses.0.bend.0": "10deg..80deg:10deg"}),
+        # The planar gait, over a field of words and a pressure.
+        ("snake6", {"skin.arrangement": "RA,CA", "waveform.amplitude": "20psi..25psi:5psi"}),
     ],
 )
 def test_sweep_equals_the_cli_csv(name, vary, root, tmp_path, monkeypatch):
@@ -112,6 +114,9 @@ def test_sweep_equals_the_cli_csv(name, vary, root, tmp_path, monkeypatch):
     assert list(r.columns) == header
     assert len(r) == len(rows)
     for j, name_ in enumerate(header):
+        if r.columns[name_].dtype.kind == "U":
+            assert list(r.columns[name_]) == [row[j] for row in rows], name_
+            continue
         want = np.array([float(row[j]) if row[j] else np.nan for row in rows])
         # The CSV prints the shortest text that reads back as the same double.
         np.testing.assert_array_equal(r.columns[name_], want, err_msg=name_)

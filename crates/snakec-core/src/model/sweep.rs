@@ -35,6 +35,9 @@ pub struct Axis {
     pub count: usize,
     kind: FieldKind,
     setter: Option<Setter>,
+    /// The words of a word axis (`waveform.steer=left,right`), whose values are their
+    /// indices 0, 1, ...; empty for a numeric axis.
+    pub words: Vec<&'static str>,
 }
 
 impl Axis {
@@ -46,6 +49,9 @@ impl Axis {
     /// The unit the user wrote the range's start in, and its size in SI units (e.g.
     /// `("deg", 0.01745…)`), for plots in the user's units; `None` for plain numbers.
     pub fn display_unit(&self) -> Option<(String, f64)> {
+        if !self.words.is_empty() {
+            return None;
+        }
         let FieldKind::Qty(..) = self.kind else { return None };
         let start = self.text.split_once('=')?.1.split_once("..")?.0.trim();
         let unit = start.trim_start_matches(|c: char| c.is_ascii_digit() || "+-.eE".contains(c)).trim();
@@ -59,6 +65,8 @@ enum FieldKind {
     Int,
     Num(spec::Range),
     Qty(Dim, spec::Range),
+    /// One of a field's words.
+    Word(&'static [&'static str]),
 }
 
 /// How the fast path writes a value into a typed design.
@@ -365,7 +373,8 @@ fn field_kind(path: &str) -> Result<FieldKind, String> {
         Ty::Int { .. } => Ok(FieldKind::Int),
         Ty::Num(r) => Ok(FieldKind::Num(*r)),
         Ty::Qty(d, r) => Ok(FieldKind::Qty(*d, *r)),
-        _ => Err(format!("`{path}` is not a numeric field")),
+        Ty::Enum(words) if path != "robot.family" => Ok(FieldKind::Word(words)),
+        _ => Err(format!("`{path}` is not a numeric field or a choice of words")),
     }
 }
 
@@ -406,6 +415,7 @@ pub fn fields(family: Family) -> Vec<(String, &'static spec::Field)> {
                 Ty::Table(t) => walk(t, &path, family, out),
                 Ty::Tables(t) => walk(t, &format!("{path}.N"), family, out),
                 Ty::Int { .. } | Ty::Num(_) | Ty::Qty(..) => out.push((path, f)),
+                Ty::Enum(_) if path != "robot.family" => out.push((path, f)),
                 Ty::List { item, .. } if prefix.contains(".N") && matches!(item, Ty::Num(_) | Ty::Qty(..)) => {
                     out.push((format!("{path}.M"), f))
                 }
@@ -451,10 +461,13 @@ pub fn parse_axis(spec_text: &str, family: Family) -> Result<Axis, String> {
             ));
         }
     }
+    let kind = field_kind(&path)?;
+    if let FieldKind::Word(allowed) = kind {
+        return word_axis(spec_text, path, range, allowed);
+    }
     let (start, rest) = range.split_once("..").ok_or_else(|| format!("`{spec_text}`: expected START..END:STEP"))?;
     let (end, step) =
         rest.rsplit_once(':').ok_or_else(|| format!("`{spec_text}`: expected START..END:STEP, the step after `:`"))?;
-    let kind = field_kind(&path)?;
     let value = |t: &str, what: &str| -> Result<f64, String> {
         let t = t.trim();
         match kind {
@@ -477,6 +490,7 @@ pub fn parse_axis(spec_text: &str, family: Family) -> Result<Axis, String> {
                 }
                 Err(_) => Err(format!("{what} `{t}` of `{path}` is not a quantity, e.g. `5{}`", dim.example_unit())),
             },
+            FieldKind::Word(_) => unreachable!("word axes are parsed by word_axis"),
         }
     };
     let (start, end, step) = (value(start, "start")?, value(end, "end")?, value(step, "step")?);
@@ -489,15 +503,52 @@ pub fn parse_axis(spec_text: &str, family: Family) -> Result<Axis, String> {
         return Err(format!("`{spec_text}` has more than {MAX_POINTS} values"));
     }
     let count = steps as usize + 1;
-    Ok(Axis { setter: setter(&path), path, text: spec_text.to_string(), span: None, start, step, count, kind })
+    Ok(Axis {
+        setter: setter(&path),
+        path,
+        text: spec_text.to_string(),
+        span: None,
+        start,
+        step,
+        count,
+        kind,
+        words: Vec::new(),
+    })
+}
+
+/// `path=WORD,WORD,...` for a field that takes one of a set of words: each point goes
+/// through the design reader with that word (the slow path).
+fn word_axis(spec_text: &str, path: String, list: &str, allowed: &'static [&'static str]) -> Result<Axis, String> {
+    let mut words = Vec::new();
+    for w in list.split(',').map(|w| w.trim().trim_matches('"')) {
+        let Some(&known) = allowed.iter().find(|a| **a == w) else {
+            return Err(format!("`{spec_text}`: `{w}` is not a value of `{path}`; it takes {}", allowed.join(", ")));
+        };
+        if words.contains(&known) {
+            return Err(format!("`{spec_text}`: `{w}` is given twice"));
+        }
+        words.push(known);
+    }
+    Ok(Axis {
+        setter: None,
+        path,
+        text: spec_text.to_string(),
+        span: None,
+        start: 0.0,
+        step: 1.0,
+        count: words.len(),
+        kind: FieldKind::Word(allowed),
+        words,
+    })
 }
 
 /// The largest grid a sweep accepts.
 pub const MAX_POINTS: u64 = 1_000_000_000_000;
 
-/// Formats a value as an override literal the design reader accepts.
-fn literal(kind: FieldKind, v: f64) -> String {
-    match kind {
+/// Formats a value of an axis as an override literal the design reader accepts.
+fn literal(axis: &Axis, v: f64) -> String {
+    match axis.kind {
+        FieldKind::Word(_) => format!("\"{}\"", axis.words[v as usize]),
         FieldKind::Int => format!("{}", v.round() as i64),
         FieldKind::Num(_) => format!("{v:e}"),
         FieldKind::Qty(dim, _) => format!("\"{v:e} {}\"", dim.si_unit()),
@@ -545,7 +596,7 @@ impl Plan {
         // family, or a pose that does not exist, goes through the reader, which says why).
         let mut probe = base.clone();
         let fast = axes.iter().all(|a| {
-            !matches!(a.kind, FieldKind::Int)
+            !matches!(a.kind, FieldKind::Int | FieldKind::Word(_))
                 && match a.setter {
                     Some(Setter::Field(f)) => f(&mut probe, a.start),
                     Some(Setter::PoseBend(i, j)) => probe.poses.get(i).is_some_and(|p| j < p.bend.len()),
@@ -556,7 +607,12 @@ impl Plan {
         let mut buf = zmij::Buffer::new();
         let labels = axes
             .iter()
-            .map(|a| (a.count <= 1 << 20).then(|| (0..a.count).map(|i| buf.format(a.value(i)).to_string()).collect()))
+            .map(|a| {
+                if !a.words.is_empty() {
+                    return Some(a.words.iter().map(|w| w.to_string()).collect());
+                }
+                (a.count <= 1 << 20).then(|| (0..a.count).map(|i| buf.format(a.value(i)).to_string()).collect())
+            })
             .collect();
         Plan { base, axes, metrics, sources, file, overrides, fast, labels }
     }
@@ -797,7 +853,7 @@ impl Plan {
         for (a, &v) in self.axes.iter().zip(vals) {
             let in_range = match a.kind {
                 FieldKind::Num(r) | FieldKind::Qty(_, r) => r.contains(v),
-                FieldKind::Int => true,
+                FieldKind::Int | FieldKind::Word(_) => true,
             };
             ok &= in_range;
             let set = match a.setter {
@@ -818,7 +874,7 @@ impl Plan {
                 let (r, dim) = match a.kind {
                     FieldKind::Num(r) => (r, Dim::NONE),
                     FieldKind::Qty(d, r) => (r, d),
-                    FieldKind::Int => continue,
+                    FieldKind::Int | FieldKind::Word(_) => continue,
                 };
                 if !r.contains(v) {
                     let span = a.span.clone().unwrap_or_else(|| self.base.span(&a.path));
@@ -843,7 +899,7 @@ impl Plan {
         let mut overrides = self.overrides.clone();
         for (a, &v) in self.axes.iter().zip(vals) {
             let dotted = parts(&a.path).join(".");
-            overrides.push(sources.add("--vary", format!("{dotted}={}", literal(a.kind, v))));
+            overrides.push(sources.add("--vary", format!("{dotted}={}", literal(a, v))));
         }
         match design::load(&sources, self.file, &overrides) {
             (Some(d), _) => Ok(d),

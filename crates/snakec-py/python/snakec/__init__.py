@@ -307,8 +307,9 @@ def _metric_names(metrics: Sequence[str] | None) -> list[str]:
 
 @dataclass
 class SweepResult:
-    """A sweep's valid points as columns (``columns[name]`` is a float64 array; a metric
-    without a value is NaN), with the number of grid points, of invalid points (no
+    """A sweep's valid points as columns (``columns[name]`` is a float64 array, or an
+    array of strings for a field varied over words; a metric without a value is NaN),
+    with the number of grid points, of invalid points (no
     row, as in the CSV) and the first invalid point's diagnostics."""
 
     columns: dict[str, np.ndarray]
@@ -324,6 +325,9 @@ class SweepResult:
 
         arrays = []
         for col in self.columns.values():
+            if col.dtype.kind != "f":
+                arrays.append(pa.array(col))
+                continue
             nan = np.isnan(col)
             arrays.append(pa.array(col, mask=nan) if nan.any() else pa.array(col))
         return pa.Table.from_arrays(arrays, names=list(self.columns))
@@ -339,7 +343,7 @@ def _prepare(design: DesignLike, vary, metrics, overrides):
     return d, plan
 
 
-def _result(names: list[str], parts: list[tuple]) -> SweepResult:
+def _result(names: list[str], parts: list[tuple], words: list[list[str]]) -> SweepResult:
     cols = [[] for _ in names]
     points = invalid = no_value = 0
     first = None
@@ -352,6 +356,10 @@ def _result(names: list[str], parts: list[tuple]) -> SweepResult:
     columns = {
         name: (c[0] if len(c) == 1 else np.concatenate(c)) if c else np.empty(0) for name, c in zip(names, cols)
     }
+    # A word axis comes as indices into its words.
+    for name, w in zip(names, words):
+        if w:
+            columns[name] = np.asarray(w)[columns[name].astype(np.intp)]
     return SweepResult(columns, points, invalid, no_value, first)
 
 
@@ -385,7 +393,7 @@ def sweep(
     ``shard=(k, n)`` computes the k-th (1-based) of n contiguous row ranges."""
     _, plan = _prepare(design, vary, metrics, overrides)
     lo, hi = _shard_range(plan.total, shard)
-    return _format(_result(plan.columns, [plan.run(lo, hi)]), format)
+    return _format(_result(plan.columns, [plan.run(lo, hi)], plan.words), format)
 
 
 def _shard_range(total: int, shard: tuple[int, int] | None) -> tuple[int, int]:

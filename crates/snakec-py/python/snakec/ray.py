@@ -60,4 +60,4 @@ def sweep(
         task.remote(d.name, d.text, list(d.overrides), dict(vary), metrics, total * k // shards, total * (k + 1) // shards)
         for k in range(shards)
     ]
-    return _format(_result(plan.columns, ray.get(refs)), format)
+    return _format(_result(plan.columns, ray.get(refs), plan.words), format)
