@@ -10,7 +10,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 OUT=target/bench/locomotion
 mkdir -p "$OUT"
 cargo build --release --example locomotion_resolution --bin snakec
-target/release/examples/locomotion_resolution 20,64,1 16,64,1 20,48,1 20,64,0.5 | tee "$OUT/resolution.txt"
+target/release/examples/locomotion_resolution 20,64,1 16,64,1 20,48,1 20,64,0.25 | tee "$OUT/resolution.txt"
 for threads in 2 1; do
   /usr/bin/time -f "threads $threads: %e s wall, %U s user" \
     target/release/snakec sweep designs/snake6.toml --threads "$threads" \

@@ -409,10 +409,14 @@ pub fn sweep_svg(plan: &Plan, data: &[f64]) -> String {
                         Cross::new(p, 7, WHITE.stroke_width(4)),
                         Cross::new(p, 7, BLACK.stroke_width(2)),
                     ]);
+                    // The label goes left of a point near the right edge, and above one
+                    // near the bottom edge, so that it stays inside the plot.
+                    let label = format!("{} design", plan.base.name);
+                    let dx = if p.0 > xr.0 + 0.7 * (xr.1 - xr.0) { -10 - 8 * label.len() as i32 } else { 10 };
                     let _ = ch.draw_series([EmptyElement::at(p)
                         + Text::new(
-                            format!("{} design", plan.base.name),
-                            (10, -18),
+                            label,
+                            (dx, -18),
                             ("sans-serif", 14).into_font().color(&WHITE),
                         )]);
                 }
