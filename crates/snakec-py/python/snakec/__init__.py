@@ -387,7 +387,8 @@ def sweep(
     format: str = "auto",
 ):
     """A design-space sweep, as ``snakec sweep``: ``vary`` maps dotted paths to
-    ``"START..END:STEP"`` ranges (with units), the first outermost. Returns the valid
+    ``"START..END:STEP"`` ranges (with units), or to ``"WORD,WORD,..."`` for a field of
+    words (``{"skin.arrangement": "RA,CA"}``), the first outermost. Returns the valid
     points' columns as a ``pyarrow.Table`` when pyarrow is installed (``format="auto"``
     or ``"arrow"``), else (or with ``format="numpy"``) a :class:`SweepResult`.
     ``shard=(k, n)`` computes the k-th (1-based) of n contiguous row ranges."""
