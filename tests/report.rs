@@ -99,7 +99,18 @@ fn gltf_validator_finds_no_error_and_no_warning() {
 fn glb_meshes_links_and_animation_agree_with_the_stls_urdf_and_controls() {
     let Some(py) = validator_python() else { return };
     for d in DESIGNS {
-        let out = build(&design(d), &format!("report-check-{d}"));
+        // The animation plays the chain's hinge angles whatever the MJCF's actuators
+        // are; controls.csv holds those angles in its per-hinge form.
+        let out = common::scratch(&format!("report-check-{d}"));
+        let b = common::snakec()
+            .arg("build")
+            .arg(design(d))
+            .arg("-o")
+            .arg(&out)
+            .args(["--set", "export.actuators=\"joints\""])
+            .output()
+            .unwrap();
+        assert!(b.status.success(), "{d}: {}", String::from_utf8_lossy(&b.stderr));
         let o = Command::new(&py).arg(root().join("tests/validators/check_gltf.py")).arg(&out).output().unwrap();
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(o.status.success(), "{d}: {}{stdout}", String::from_utf8_lossy(&o.stderr));

@@ -301,9 +301,138 @@ fn controls(out: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     (head, rows)
 }
 
+/// The per-hinge actuators instead of the air paths.
+const JOINTS: &str = "export.actuators=\"joints\"";
+
+/// The design's Instance, as the core builds it (for its DriveTables).
+fn instance(name: &str, sets: &[&str]) -> snakec_core::model::Instance {
+    let path = design(name);
+    let mut sources = snakec_core::diag::Sources::default();
+    let id = sources.add(path.display().to_string(), std::fs::read_to_string(&path).unwrap());
+    let o: Vec<_> = sets.iter().map(|s| sources.add("--set", s.to_string())).collect();
+    let (inst, diags) = snakec_core::check(&sources, id, &o);
+    inst.unwrap_or_else(|| panic!("{name}: {diags:?}"))
+}
+
+/// The ADC counts of waveform.h's forward table, `[channel][sample]`.
+fn firmware_counts(out: &Path, name: &str) -> Vec<Vec<f64>> {
+    let h = std::fs::read_to_string(out.join(format!("firmware/{name}/waveform.h"))).unwrap();
+    let body = &h[h.find("WAVE_FWD[").unwrap()..h.find("WAVE_BWD[").unwrap()];
+    body.split('{')
+        .skip(2)
+        .map(|c| c[..c.find('}').unwrap()].split(',').map(|x| x.trim().parse().unwrap()).collect())
+        .collect()
+}
+
+/// controls.csv has one column per air path, in kPa, and its rows are the firmware's
+/// tables sample for sample: the core's DriveTables exactly (plus the steady steering
+/// bias the firmware adds, clamped to the same limit), and waveform.h's ADC counts.
 #[test]
-fn snake6_controls_are_kb_dp_times_link_length() {
-    let out = build(&design("snake6"), "sim-controls");
+fn path_controls_are_the_firmware_tables() {
+    let bias = ["waveform.steer=\"left\"", "waveform.bias=\"30 kPa\""];
+    for (name, sets, tag) in
+        [("snake6", &[][..], "sim-path-controls"), ("snake6", &bias[..], "sim-path-bias"), ("spiral6", &[][..], "sim-spiral-paths")]
+    {
+        let out = build_with(name, tag, sets);
+        let inst = instance(name, sets);
+        let tables = inst.tables.as_ref().unwrap();
+        let (head, rows) = controls(&out);
+        let paths: Vec<String> = (1..=tables.forward.len()).map(|k| format!("path{k}")).collect();
+        assert_eq!(head[1..], paths[..], "{name}");
+        assert_eq!(rows.len(), tables.samples, "{name}");
+        let fw = inst.design.firmware.clone().unwrap();
+        let max = fw.max_pressure.unwrap();
+        let steady = inst.drive.as_ref().unwrap().steady_bias();
+        let counts = firmware_counts(&out, name);
+        let full_scale = 100.0 * 6894.757293168;
+        for (i, row) in rows.iter().enumerate() {
+            assert!((row[0] - i as f64 * tables.period / tables.samples as f64).abs() < 1e-9);
+            for ch in 0..paths.len() {
+                let table = tables.forward[ch][i];
+                let bias = steady.filter(|&(c, _)| c == ch).map_or(0.0, |(_, b)| b);
+                let want = (table + bias).min(max);
+                let got = row[1 + ch] * 1e3;
+                assert!((got - want).abs() <= 1e-6 * max, "{tag} row {i} path {}: {got} Pa, table {want} Pa", ch + 1);
+                // The firmware's table holds the unbiased sample in whole ADC counts.
+                let c = 1024.0 * (0.8 * (got - bias).max(0.0) / full_scale + 0.1);
+                assert!((c - counts[ch][i]).abs() <= 0.5 + 1e-6, "{tag} row {i} path {}: {c} counts vs {}", ch + 1, counts[ch][i]);
+            }
+        }
+        if sets.len() == 2 {
+            // Path 2 carries the 30 kPa left bias in every row.
+            assert!(rows.iter().all(|r| r[2] >= 30.0 - 1e-6), "{tag}");
+        }
+    }
+}
+
+/// The hinge angles the four path pressures of one controls.csv row command, computed
+/// here from airpaths.json: Δp = left − right chamber pressure of each half-module
+/// (chambers fed by the paths of its row), κ = K_b·Δp, a hinge's angle κ·l with
+/// l = 40 mm / K (snake6: K_b = 0.058 /(kPa·m)).
+fn kb_dp_targets(airpaths: &Value, k: usize, row: &[f64]) -> Vec<f64> {
+    let layout = airpaths["layout"].as_array().unwrap();
+    let l = 0.040 / k as f64;
+    let mut out = Vec::new();
+    for m in airpaths["modules"].as_array().unwrap() {
+        let paths: Vec<usize> = m["chamber_paths"].as_array().unwrap().iter().map(|p| p.as_u64().unwrap() as usize).collect();
+        for seg in 1..=2 {
+            let dp: f64 = layout
+                .iter()
+                .filter(|c| c["segment"] == seg)
+                .map(|c| {
+                    let side = if c["side"] == "left" { 1.0 } else { -1.0 };
+                    side * row[1 + paths[c["chamber"].as_u64().unwrap() as usize - 1] - 1] * 1e3
+                })
+                .sum();
+            out.extend(std::iter::repeat_n(0.058e-3 * dp * l, k));
+        }
+    }
+    out
+}
+
+/// Playing the air-path controls in MuJoCo bends every hinge to its own share of κ =
+/// K_b·Δp, although four actuators drive all 36 hinges: held still (no gravity or
+/// contacts) within 0.1 % of the largest target, and played at the design's speed on
+/// the floor within 15 % (the worst hinge and sample; the hinges' damping time
+/// constant of 10 ms makes them lag a moving target by about a sample).
+#[test]
+fn snake6_mujoco_hinges_track_kb_dp_from_the_air_paths() {
+    let Some(py) = validator_python() else { return };
+    let out = build(&design("snake6"), "sim-track");
+    let k = json(&out.join("simulator.json"))["links_per_arc"].as_u64().unwrap() as usize;
+    let airpaths = json(&out.join("airpaths.json"));
+    let (_, rows) = controls(&out);
+    let v = validator(&py, &["track", &out.to_string_lossy()]);
+    let amp = kb_dp_targets(&airpaths, k, &rows[0]).iter().cloned().fold(0.0, |a: f64, b| a.max(b.abs()));
+    assert!(amp > 0.1, "{amp}");
+    let worst = |got: &Value, want: &[f64]| -> f64 {
+        let got: Vec<f64> = got.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect();
+        assert_eq!(got.len(), want.len());
+        got.iter().zip(want).map(|(g, w)| (g - w).abs()).fold(0.0, f64::max)
+    };
+    let mut still: f64 = 0.0;
+    for (i, q) in v["static"].as_object().unwrap() {
+        still = still.max(worst(q, &kb_dp_targets(&airpaths, k, &rows[i.parse::<usize>().unwrap()])));
+    }
+    let mut moving: f64 = 0.0;
+    for (i, q) in v["dynamic"].as_array().unwrap().iter().enumerate() {
+        moving = moving.max(worst(q, &kb_dp_targets(&airpaths, k, &rows[i])));
+    }
+    eprintln!(
+        "snake6 hinges vs K_b·Δp·l (largest {amp:.4} rad): held {:.2e} rad ({:.3} %), on the floor {:.4} rad ({:.1} %)",
+        still,
+        100.0 * still / amp,
+        moving,
+        100.0 * moving / amp
+    );
+    assert!(still < 1e-3 * amp, "held: {still} rad");
+    assert!(moving < 0.15 * amp, "moving: {moving} rad");
+}
+
+#[test]
+fn snake6_joint_controls_are_kb_dp_times_link_length() {
+    // The per-hinge form: every column a hinge's target angle.
+    let out = build_with("snake6", "sim-controls", &[JOINTS]);
     let (head, rows) = controls(&out);
     assert_eq!(head[0], "t");
     // One period at the firmware's 64 samples.
@@ -338,8 +467,8 @@ fn phase(rows: &[Vec<f64>], col: usize) -> f64 {
 
 #[test]
 fn reversing_the_phase_reverses_the_joint_wave() {
-    let lag = build_with("snake6", "sim-rev-lag", &["waveform.phase=\"lag\""]);
-    let lead = build_with("snake6", "sim-rev-lead", &["waveform.phase=\"lead\""]);
+    let lag = build_with("snake6", "sim-rev-lag", &["waveform.phase=\"lag\"", JOINTS]);
+    let lead = build_with("snake6", "sim-rev-lead", &["waveform.phase=\"lead\"", JOINTS]);
     let k = json(&lag.join("simulator.json"))["links_per_arc"].as_u64().unwrap() as usize;
     let step = |out: &Path| {
         let (_, rows) = controls(out);
@@ -355,8 +484,8 @@ fn reversing_the_phase_reverses_the_joint_wave() {
 
 #[test]
 fn spiral_controls_turn_the_bending_plane_and_reverse_with_the_phase() {
-    let lag = build_with("spiral6", "sim-spiral-lag", &["waveform.phase=\"lag\"", "waveform.bend=\"60 deg\""]);
-    let lead = build_with("spiral6", "sim-spiral-lead", &["waveform.phase=\"lead\"", "waveform.bend=\"60 deg\""]);
+    let lag = build_with("spiral6", "sim-spiral-lag", &["waveform.phase=\"lag\"", "waveform.bend=\"60 deg\"", JOINTS]);
+    let lead = build_with("spiral6", "sim-spiral-lead", &["waveform.phase=\"lead\"", "waveform.bend=\"60 deg\"", JOINTS]);
     let (head, a) = controls(&lag);
     let (_, b) = controls(&lead);
     let n = a.len();

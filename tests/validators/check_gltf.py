@@ -9,7 +9,7 @@ stderr when a check fails. Used by tests/report.rs.
 - The link nodes are the URDF's links (robot.urdf, read by yourdfpy): every node that
   is not a mesh or `robot` names a URDF link, and every URDF link is a node or the
   intermediate link of a two-hinge joint.
-- The first animation replays controls.csv: the glTF's node tree, posed at each
+- The first animation replays controls.csv (its per-hinge form, export.actuators = "joints"): the glTF's node tree, posed at each
   sample of the animation (glTF's own TRS rules, computed here), puts every link
   where yourdfpy's forward kinematics of robot.urdf puts it for that row's joint
   angles. For the arm, whose controls are cable lengths, the skinned cable tubes

@@ -11,9 +11,13 @@ when a check fails, with the reason on stderr. Used by tests/sim_export.rs.
                         with its inertias, hold the t=0 targets under POSITION_CONTROL
                         with the URDF's velocity limits for 2 s, require no blow-up
   travel BUILD [--mirror]
-                        play controls.csv (negated: its mirror image) for 10 s and
-                        integrate the COM velocity along the tail-to-head direction: > 0
-                        means it moved towards its head
+                        play controls.csv (mirrored: hinge angles negated, or air paths
+                        1..4 played as 3, 4, 1, 2, which swaps every half-module's left
+                        and right chambers) for 10 s and integrate the COM velocity along
+                        the tail-to-head direction: > 0 means it moved towards its head
+  track BUILD           hinge angles MuJoCo reaches from controls.csv: every 8th row
+                        held without gravity or contacts until settled ("static"), and
+                        every row of the 3rd period played on the floor ("dynamic")
   tendons BUILD POSES   set static arm poses (JSON list of {bend:[rad], direction:[rad]})
                         kinematically and report MuJoCo's tendon lengths
   spiral BUILD --bend RAD --length M --twist RAD --sections N
@@ -87,11 +91,20 @@ def urdf(build, fixed):
             body = p.loadURDF(path, basePosition=[0, 0, 0.05], flags=p.URDF_USE_INERTIA_FROM_FILE, useFixedBase=fixed)
         except p.error as e:
             fail(f"PyBullet could not load the URDF: {e}")
-        # Hold the pose of the first row of controls.csv (hinge targets act_<joint>).
+        # Hold the pose of the first row of controls.csv (hinge targets act_<joint>, or
+        # the air paths' pressures turned into them).
         with open(os.path.join(build, "controls.csv")) as f:
             head = f.readline().strip().split(",")
             row = [float(x) for x in f.readline().split(",")]
         target = dict(zip(head, row))
+        sim = json.load(open(os.path.join(build, "simulator.json")))
+        if "air_paths" in sim:
+            # Path pressures (kPa) to hinge targets by the sidecar's linear map.
+            ap = sim["air_paths"]
+            q = np.zeros(len(ap["hinges"]))
+            for path, gains in ap["rad_per_kpa"].items():
+                q += target[path] * np.array(gains)
+            target = {"act_" + h: float(v) for h, v in zip(ap["hinges"], q)}
         n = p.getNumJoints(body)
         for j in range(n):
             info = p.getJointInfo(body, j)
@@ -133,7 +146,7 @@ def travel(build, seconds=10.0, mirror=False):
         c = run_mujoco.control_at(d.time, times, table, period)
         # The mirror image of the drive, started from the keyframe's unmirrored pose:
         # a step of twice the command at t = 0.
-        d.ctrl[:] = -c if mirror else c
+        d.ctrl[:] = mirrored(m, c) if mirror else c
         mujoco.mj_step(m, d)
         if (k + 1) % every == 0:
             com = d.subtree_com[1].copy()
@@ -145,6 +158,70 @@ def travel(build, seconds=10.0, mirror=False):
     if run_mujoco.unstable(d) or not np.all(np.isfinite(d.qpos)):
         fail("MuJoCo went unstable (NaN or huge accelerations, after which it resets the state) or the state became non-finite")
     print(json.dumps({"towards_head": along, "displacement": float(np.linalg.norm((prev - start)[:2]))}))
+
+
+def mirrored(m, c):
+    """The left-right mirror of one control row: hinge angles negated, or for the four
+    air paths the opposite path's pressure (paths k and k+2 feed opposite chambers of
+    every half-module)."""
+    names = [mujoco_name(m, i) for i in range(m.nu)]
+    if names == ["path1", "path2", "path3", "path4"]:
+        return c[[2, 3, 0, 1]]
+    if any(n.startswith("path") for n in names):
+        fail("no mirror image for these air paths")
+    return -c
+
+
+def mujoco_name(m, i):
+    import mujoco
+
+    return mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i)
+
+
+def hinge_angles_now(m, d):
+    import mujoco
+
+    return [float(d.qpos[m.jnt_qposadr[j]]) for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+
+
+def track(build):
+    import mujoco
+    import run_mujoco
+
+    path = os.path.join(build, "robot.mjcf.xml")
+    times, _, period = run_mujoco.load_controls(os.path.join(build, "controls.csv"), mujoco.MjModel.from_xml_path(path))
+    names = None
+    # Static: the moments of the paths against the hinge springs alone.
+    m = mujoco.MjModel.from_xml_path(path)
+    m.opt.gravity[:] = 0
+    m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    d = mujoco.MjData(m)
+    _, table, _ = run_mujoco.load_controls(os.path.join(build, "controls.csv"), m)
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    static = {}
+    for i in range(0, len(times), 8):
+        mujoco.mj_resetData(m, d)
+        d.ctrl[:] = table[i]
+        # Twenty damping time constants (hinge damping / stiffness) settle a hinge.
+        tau = max(m.dof_damping[m.jnt_dofadr[j]] / m.jnt_stiffness[j] for j in range(m.njnt) if m.jnt_stiffness[j] > 0)
+        for _ in range(int(20 * tau / m.opt.timestep) + 1):
+            mujoco.mj_step(m, d)
+        static[str(i)] = hinge_angles_now(m, d)
+    # Dynamic: the design's drive on the floor, from the keyframe; the 3rd period.
+    m = mujoco.MjModel.from_xml_path(path)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    dynamic = []
+    steps = int(round(period / m.opt.timestep))
+    marks = {2 * steps + int(round(i * steps / len(times))) for i in range(len(times))}
+    for k in range(3 * steps):
+        if k in marks:
+            dynamic.append(hinge_angles_now(m, d))
+        d.ctrl[:] = run_mujoco.control_at(d.time, times, table, period)
+        mujoco.mj_step(m, d)
+    if run_mujoco.unstable(d) or not np.all(np.isfinite(d.qpos)):
+        fail("MuJoCo went unstable (NaN or huge accelerations, after which it resets the state) or the state became non-finite")
+    print(json.dumps({"hinges": names, "static": static, "dynamic": dynamic}))
 
 
 def two_hinges(first_axis, alpha, phi):
@@ -282,6 +359,7 @@ def main():
     tr = sub.add_parser("travel")
     tr.add_argument("build")
     tr.add_argument("--mirror", action="store_true")
+    sub.add_parser("track").add_argument("build")
     u = sub.add_parser("urdf")
     u.add_argument("build")
     u.add_argument("--fixed", action="store_true")
@@ -302,6 +380,8 @@ def main():
         urdf(a.build, a.fixed)
     elif a.cmd == "travel":
         travel(a.build, mirror=a.mirror)
+    elif a.cmd == "track":
+        track(a.build)
     elif a.cmd == "tendons":
         tendons(a.build, json.loads(a.poses))
     else:

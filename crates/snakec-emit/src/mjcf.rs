@@ -5,9 +5,16 @@
 //! anisotropic friction works), one `<contact><pair>` per link with the floor
 //! (condim 3, elliptic cone), hinges with stiffness E·I/l, stiffness-proportional
 //! damping and an armature that keeps the stiff, light chain stable at the time step
-//! (model::chain), a position actuator per hinge (the pressure moment E·I·κ plus any servo
-//! stiffness, settling exactly at its target), and for the arm spatial tendons through sites at the
-//! cable offset with tendon position actuators that can only pull. A keyframe holds
+//! (model::chain). The actuators are, by `export.actuators`:
+//! - `air-paths` (the default, planar and spiral with a pressure drive): one motor per
+//!   air path on a fixed tendon whose coefficients are the moments a kPa on that path
+//!   puts on each hinge ([`snakec_core::model::chain::PathTendon`]); the hinge springs
+//!   carry the servo stiffness too, so each hinge settles at its own K_b·Δp·l;
+//! - `joints`: a position actuator per hinge (the pressure moment E·I·κ plus any servo
+//!   stiffness, settling exactly at its target).
+//!
+//! The arm has spatial tendons through sites at the cable offset with tendon position
+//! actuators that can only pull, whatever `export.actuators` says. A keyframe holds
 //! the pose at t = 0 of controls.csv.
 
 use super::num::r;
@@ -31,10 +38,12 @@ pub fn ns(xs: &[f64]) -> String {
 
 /// Actuator names, in the column order of controls.csv.
 pub fn actuator_names(c: &Chain) -> Vec<String> {
-    if c.cables.is_empty() {
-        c.joints.iter().flat_map(|j| j.hinges.iter().map(|h| format!("act_{}", h.name))).collect()
-    } else {
+    if !c.cables.is_empty() {
         c.cables.iter().map(|t| format!("act_{}", t.name)).collect()
+    } else if !c.paths.is_empty() {
+        c.paths.iter().map(|p| p.name.clone()).collect()
+    } else {
+        c.joints.iter().flat_map(|j| j.hinges.iter().map(|h| format!("act_{}", h.name))).collect()
     }
 }
 
@@ -77,6 +86,13 @@ struct TendonCtx {
 }
 
 #[derive(Serialize)]
+struct FixedCtx {
+    name: String,
+    /// (hinge, moment per kPa).
+    joints: Vec<(String, String)>,
+}
+
+#[derive(Serialize)]
 struct ActCtx {
     name: String,
     joint: Option<String>,
@@ -101,6 +117,9 @@ struct Ctx {
     pairs: Vec<String>,
     friction: String,
     tendons: Vec<TendonCtx>,
+    fixed: Vec<FixedCtx>,
+    air_paths: bool,
+    spiral: bool,
     actuators: Vec<ActCtx>,
     key_qpos: String,
     key_ctrl: String,
@@ -109,6 +128,10 @@ struct Ctx {
 pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let c = &inst.chain;
     let q0 = &inst.start_angles;
+    let air_paths = !c.paths.is_empty();
+    // With air-path actuators nothing else holds a hinge: its spring carries the servo
+    // stiffness too.
+    let servo = if air_paths { c.servo_kp } else { 0.0 };
     let (root_pos, root_quat) = inst.root_pose;
     let mut bodies = Vec::new();
     for (i, l) in c.links.iter().enumerate() {
@@ -129,7 +152,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
                     name: h.name.clone(),
                     axis: ns(&h.axis),
                     range: ns(&[-j.range, j.range]),
-                    stiffness: n(j.stiffness),
+                    stiffness: n(j.stiffness + servo),
                     damping: n(j.damping),
                     armature: n(j.armature),
                 })
@@ -153,7 +176,38 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
     let closing = (0..c.links.len()).rev().map(|i| "  ".repeat(i + 2)).collect();
     let pairs = if c.root == Root::Free { c.links.iter().map(|l| l.name.clone()).collect() } else { Vec::new() };
     let names = actuator_names(c);
-    let actuators = if c.cables.is_empty() {
+    let hinges: Vec<&str> = c.joints.iter().flat_map(|j| j.hinges.iter().map(|h| h.name.as_str())).collect();
+    let fixed: Vec<FixedCtx> = c
+        .paths
+        .iter()
+        .map(|p| FixedCtx {
+            name: p.name.clone(),
+            // Per kPa, the unit of the control; hinges the path does not bend are left out.
+            joints: hinges
+                .iter()
+                .zip(&p.moment)
+                .filter(|(_, &m)| m != 0.0)
+                .map(|(h, &m)| (h.to_string(), n(m * 1e3)))
+                .collect(),
+        })
+        .collect();
+    let actuators = if air_paths {
+        // The control range: no negative gauge pressure, at most the table's top.
+        let top = inst.controls.iter().flat_map(|(_, v)| v.iter().cloned()).fold(0.0, f64::max);
+        let top = inst.design.firmware.as_ref().and_then(|f| f.max_pressure).map_or(top, |m| m / 1e3);
+        c.paths
+            .iter()
+            .map(|p| ActCtx {
+                name: p.name.clone(),
+                joint: None,
+                tendon: Some(p.name.clone()),
+                gain: String::new(),
+                kp: String::new(),
+                ctrlrange: ns(&[0.0, top]),
+                forcerange: String::new(),
+            })
+            .collect()
+    } else if c.cables.is_empty() {
         let mut v = Vec::new();
         for j in &c.joints {
             for h in &j.hinges {
@@ -209,6 +263,9 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         // Along the link, across it, torsional, rolling ×2.
         friction: ns(&[c.mu_axial, c.mu_lateral, 0.005, 0.0001, 0.0001]),
         tendons: c.cables.iter().map(|t| TendonCtx { name: t.name.clone(), sites: t.sites.clone() }).collect(),
+        fixed,
+        air_paths,
+        spiral: matches!(inst.design.body, snakec_core::design::Body::Spiral(_)),
         actuators,
         key_qpos: ns(&key_qpos),
         key_ctrl: ns(inst.controls.first().map_or(&[][..], |(_, v)| &v[..])),
@@ -243,7 +300,18 @@ struct SimJson<'a> {
     friction_source: &'static str,
     friction_along: f64,
     friction_across: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    air_paths: Option<AirPathsJson>,
     limitations: &'a [String],
+}
+
+/// How controls.csv's path pressures become hinge targets: the angle each hinge
+/// settles at per kPa on each path (what the MJCF's hinge springs balance; a tool
+/// without tendons, such as PyBullet on the URDF, can command these sums).
+#[derive(Serialize)]
+struct AirPathsJson {
+    hinges: Vec<String>,
+    rad_per_kpa: std::collections::BTreeMap<String, Vec<f64>>,
 }
 
 /// simulator.json: the discretization facts (K, its shape error) and what the
@@ -266,6 +334,10 @@ pub fn emit_sidecar(inst: &Instance, out: &mut Vec<Artifact>) {
         friction_source: c.friction_source,
         friction_along: r(c.mu_axial),
         friction_across: r(c.mu_lateral),
+        air_paths: (!c.paths.is_empty()).then(|| AirPathsJson {
+            hinges: c.joints.iter().flat_map(|j| j.hinges.iter().map(|h| h.name.clone())).collect(),
+            rad_per_kpa: c.paths.iter().map(|p| (p.name.clone(), p.gain.iter().map(|g| r(g * 1e3)).collect())).collect(),
+        }),
         limitations: &c.limitations,
     };
     out.push(Artifact::text("simulator.json", super::num::json(&j)));

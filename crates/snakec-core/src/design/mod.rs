@@ -400,10 +400,21 @@ words! {
     }
 }
 
+words! {
+    /// What the MJCF's actuators stand for.
+    pub enum Actuators {
+        /// One actuator per air path (planar, spiral), its control a pressure in kPa.
+        AirPaths = "air-paths",
+        /// One actuator per hinge, its control the hinge's target angle in rad.
+        Joints = "joints",
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Export {
     pub links_per_half_module: Option<usize>,
     pub shape_tolerance: f64,
+    pub actuators: Actuators,
 }
 
 #[derive(Clone, Debug)]

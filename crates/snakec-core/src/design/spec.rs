@@ -6,7 +6,7 @@
 //! docs/design-language.md, so the three cannot disagree.
 
 use super::units::Dim;
-use super::{Arrangement, Family, FrictionLaw, Handedness, Inertia, Phase, ScaleShape, Steer, Trajectory, WaveKind};
+use super::{Actuators, Arrangement, Family, FrictionLaw, Handedness, Inertia, Phase, ScaleShape, Steer, Trajectory, WaveKind};
 use std::f64::consts::PI;
 
 /// An interval of allowed SI values.
@@ -349,6 +349,7 @@ const SIMULATION: &[Field] = &[
 const EXPORT: &[Field] = &[
     f("links_per_half_module", Ty::Int { min: 1, max: 64 }, Opt, "Links K per half-module (per section for spiral and arm) in URDF/MJCF; when absent the smallest K whose shape error stays under shape_tolerance."),
     f("shape_tolerance", SMALL_LEN, Def(r#""1 mm""#), "Largest allowed distance between the link chain and the PCC arcs."),
+    f("actuators", Ty::Enum(Actuators::WORDS), Def(r#""air-paths""#), "What the MJCF's actuators and controls.csv's columns are. `air-paths`: one actuator per air path (planar, spiral), its control the path's pressure in kPa as the firmware's tables hold it, turned into each hinge's bending moment through the air-path map and K_b (a fixed tendon per path). `joints`: one position actuator per hinge, its control the hinge's target angle in rad. The arm's actuators are its cables either way."),
 ];
 
 const POSE: &[Field] = &[

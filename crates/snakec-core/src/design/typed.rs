@@ -293,6 +293,7 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
     let export = Export {
         links_per_half_module: ex.opt_int("links_per_half_module"),
         shape_tolerance: ex.num("shape_tolerance"),
+        actuators: Actuators::parse(ex.str("actuators")).unwrap_or(Actuators::AirPaths),
     };
     let poses = root
         .list("poses")

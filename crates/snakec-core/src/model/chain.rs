@@ -23,7 +23,7 @@ use super::airpath::delta_p;
 use super::airpath::AirPathMap;
 use super::allocation::SpiralAllocation;
 use super::waveform::{Drive, PressureDrive};
-use crate::design::{Body, Design, Handedness, Planar, WaveKind};
+use crate::design::{Actuators, Body, Design, Handedness, Planar, WaveKind};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
@@ -133,6 +133,20 @@ pub struct Cable {
     pub rest_length: f64,
 }
 
+/// One air path (planar) or chamber path (spiral) as the MJCF drives it under
+/// `export.actuators = "air-paths"`: a fixed tendon over the hinges the path bends.
+/// A force of p (the path's pressure) on it puts `moment[h]·p` on hinge h, which the
+/// hinge's spring (its stiffness plus the servo stiffness) balances at `gain[h]·p`:
+/// the hinge angle the path's pressure commands through the air-path map and K_b.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathTendon {
+    pub name: String,
+    /// Hinge angle per pascal on this path, rad/Pa, for every hinge in joint-then-hinge order.
+    pub gain: Vec<f64>,
+    /// Moment on every hinge per pascal, (E·I/l + servo stiffness)·gain, N·m/Pa.
+    pub moment: Vec<f64>,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Root {
     /// Free-floating (snakes on the floor).
@@ -147,6 +161,9 @@ pub struct Chain {
     pub links: Vec<Link>,
     pub joints: Vec<Joint>,
     pub cables: Vec<Cable>,
+    /// The air paths as tendons, when the MJCF's actuators are the paths (empty
+    /// otherwise: per-hinge actuators, or the arm's cables).
+    pub paths: Vec<PathTendon>,
     pub root: Root,
     /// Links per arc.
     pub k: usize,
@@ -689,11 +706,19 @@ pub fn build_driven(
             ));
         }
     }
+    let paths = match (d.export.actuators, drive) {
+        (Actuators::AirPaths, Some(drive)) => path_tendons(&motion, drive, &joints, &pieces, servo_kp),
+        _ => Vec::new(),
+    };
+    if !paths.is_empty() && three_d {
+        limitations.push("the MJCF's air paths bend each two-hinge joint by moments linear in the pressures: the hinges reach the bend to first order in its angle per joint (exactly at phi = 0 and 90 deg); export.actuators = \"joints\" commands the exact hinge angles".into());
+    }
     Chain {
         pieces,
         links,
         joints,
         cables,
+        paths,
         root,
         k,
         k_auto,
@@ -922,6 +947,61 @@ fn bends_at(m: &Motion, t: f64, reverse: bool) -> Vec<Bend> {
         }
         Motion::Still { groups } => vec![Bend { angle: 0.0, dir: 0.0 }; *groups],
     }
+}
+
+/// Hinge angle of a small bend α towards direction φ (from local +y towards +z) on a
+/// hinge about `axis` (±y or ±z): a rotation q about z turns x towards +y, about y
+/// towards −z. Exact for the planar yaw hinge; for the spiral's two hinges it is
+/// [`hinge_angles`] to first order in α.
+fn linear_hinge(axis: [f64; 3], alpha: f64, dir: f64) -> f64 {
+    alpha * (axis[2] * dir.cos() - axis[1] * dir.sin())
+}
+
+/// The air paths as tendons (see [`PathTendon`]): each path's hinge angle per pascal
+/// from the drive the chain plays, and the moment that holds it.
+fn path_tendons(motion: &Motion, drive: &Drive, joints: &[Joint], pieces: &[Piece], servo_kp: f64) -> Vec<PathTendon> {
+    let gains: Vec<Vec<f64>> = match (motion, drive) {
+        (Motion::Pressure { map, k_b, seg_len, segs, .. }, Drive::Planar(p)) => (1..=p.paths)
+            .map(|k| {
+                joints
+                    .iter()
+                    .flat_map(|j| {
+                        let (m, s) = (j.group / segs, j.group % segs);
+                        // Δp per pascal on path k (left − right, eq 4.6), as bends_at reads it.
+                        let unit = delta_p(&map.layout, &map.modules[m].chamber_paths, s, |q| (q == k) as u8 as f64);
+                        let b = planar_bend(k_b * unit * seg_len);
+                        let alpha = b.angle * j.l / arc_length(pieces, j.group);
+                        j.hinges.iter().map(move |h| linear_hinge(h.axis, alpha, b.dir)).collect::<Vec<_>>()
+                    })
+                    .collect()
+            })
+            .collect(),
+        (Motion::Spiral { .. }, Drive::Spiral(a)) => (0..3)
+            .map(|i| {
+                // Chamber i's moment g per pascal points at φ_i (eq 5.2-5.3, 5.7) and
+                // bends a joint of length l by g·l/EI (eq 5.6).
+                let dir = super::allocation::chamber_orientation(i);
+                joints
+                    .iter()
+                    .flat_map(|j| {
+                        let alpha = a.moment_per_pa * j.l / a.ei;
+                        j.hinges.iter().map(move |h| linear_hinge(h.axis, alpha, dir)).collect::<Vec<_>>()
+                    })
+                    .collect()
+            })
+            .collect(),
+        _ => return Vec::new(),
+    };
+    let stiff: Vec<f64> = joints.iter().flat_map(|j| j.hinges.iter().map(move |_| j.stiffness + servo_kp)).collect();
+    gains
+        .into_iter()
+        .enumerate()
+        .map(|(i, gain)| PathTendon {
+            name: format!("path{}", i + 1),
+            moment: gain.iter().zip(&stiff).map(|(g, k)| g * k).collect(),
+            gain,
+        })
+        .collect()
 }
 
 /// A planar bend of signed angle κ·L: positive (left chamber pressurized) bends the

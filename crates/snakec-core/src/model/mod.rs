@@ -49,7 +49,9 @@ pub struct Instance {
     /// Where the simulators place the chain's root: (position, quaternion w x y z).
     pub root_pose: ([f64; 3], [f64; 4]),
     /// One period of actuator targets for the simulators, a row per table sample:
-    /// (t, every actuator's target), from the same drive as the firmware.
+    /// (t, every actuator's target), from the same drive as the firmware: each air
+    /// path's pressure in kPa when the chain's actuators are its paths, else every
+    /// hinge's angle (rad) or cable's length (m).
     pub controls: Vec<(f64, Vec<f64>)>,
     pub spiral: Option<spiral::SpiralModel>,
     pub arm: Option<arm::ArmModel>,
@@ -99,12 +101,28 @@ pub fn instantiate(design: Design) -> Instance {
     };
     let start_angles = chain.hinge_angles(&chain.bends_at(0.0));
     let root_pose = chain.root_pose(&start_angles);
-    let controls = (0..samples)
-        .map(|i| {
-            let t = i as f64 * chain.period() / samples as f64;
-            (t, chain.targets(t, cable_offset))
-        })
-        .collect();
+    let controls = match (&tables, &drive) {
+        // Air-path actuators: each path's pressure in kPa, sample for sample the
+        // firmware's table plus the steady steering bias it adds, clamped as it clamps.
+        (Some(tb), Some(dr)) if !chain.paths.is_empty() => (0..samples)
+            .map(|i| {
+                let t = i as f64 * tb.period / samples as f64;
+                let row = (0..tb.forward.len())
+                    .map(|ch| {
+                        let bias = dr.steady_bias().filter(|&(c, _)| c == ch).map_or(0.0, |(_, b)| b);
+                        (tb.forward[ch][i] + bias).min(max) / 1e3
+                    })
+                    .collect();
+                (t, row)
+            })
+            .collect(),
+        _ => (0..samples)
+            .map(|i| {
+                let t = i as f64 * chain.period() / samples as f64;
+                (t, chain.targets(t, cable_offset))
+            })
+            .collect(),
+    };
     let ground = friction::ground(&design);
     let serpentine = serpentine::predict(&design, airpaths.as_ref());
     let printability = crate::dims::printability::problems(&design);
