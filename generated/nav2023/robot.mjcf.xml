@@ -9,6 +9,11 @@
      exactly at each hinge's own target, its share of the arc's bend (K_b * dp * l), so every hinge
      tracks its target although 4 actuators drive them all. A position servo on a tendon of several
      hinges would pin only their weighted sum; export.actuators = "joints" gives one position actuator per hinge. -->
+<!-- Contacts: one capsule-floor pair per link (condim 3, elliptic cone: the friction law of maximum dissipation), stiff
+     (solref 0.002 1) so that the crawling speed no longer depends on the contact time constant or on where the
+     kinematic tree is rooted. Each yaw hinge has a pitch hinge (*_pitch) with the section's own E*I_y/l beside
+     it: the body bends to the floor, so that each link carries its own weight, as the serpentine model assumes.
+     docs/mujoco.md has the experiments. -->
 <mujoco model="nav2023">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
   <option timestep="0.001" gravity="0 0 -9.81" integrator="implicitfast" cone="elliptic"/>
@@ -29,313 +34,385 @@
       <site name="arc1_start" pos="0 0 0"/>
       <body name="link2" pos="0.00333333333 0 0">
         <joint name="j1" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+        <joint name="j1_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
         <geom name="link2" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
         <body name="link3" pos="0.00666666667 0 0">
           <joint name="j2" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+          <joint name="j2_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
           <geom name="link3" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
           <body name="link4" pos="0.00666666667 0 0">
             <joint name="j3" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+            <joint name="j3_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
             <geom name="link4" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
             <site name="arc1_mid" pos="0.00333333333 0 0"/>
             <body name="link5" pos="0.00666666667 0 0">
               <joint name="j4" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+              <joint name="j4_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
               <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
               <geom name="link5" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
               <body name="link6" pos="0.00666666667 0 0">
                 <joint name="j5" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                <joint name="j5_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                 <geom name="link6" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                 <body name="link7" pos="0.00666666667 0 0">
                   <joint name="j6" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                  <joint name="j6_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                   <geom name="link7" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                   <site name="arc2_start" pos="0.00333333333 0 0"/>
                   <body name="link8" pos="0.00666666667 0 0">
                     <joint name="j7" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                    <joint name="j7_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                     <geom name="link8" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                     <body name="link9" pos="0.00666666667 0 0">
                       <joint name="j8" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                      <joint name="j8_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                       <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                       <geom name="link9" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                       <body name="link10" pos="0.00666666667 0 0">
                         <joint name="j9" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                        <joint name="j9_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                         <geom name="link10" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                         <site name="arc2_mid" pos="0.00333333333 0 0"/>
                         <body name="link11" pos="0.00666666667 0 0">
                           <joint name="j10" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                          <joint name="j10_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                           <geom name="link11" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                           <body name="link12" pos="0.00666666667 0 0">
                             <joint name="j11" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                            <joint name="j11_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                             <geom name="link12" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                             <body name="link13" pos="0.00666666667 0 0">
                               <joint name="j12" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                              <joint name="j12_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                               <inertial pos="0.00533333333 0 0" mass="0.01152" diaginertia="0.0000016668672 0.000000823088574 0.00000106223196"/>
                               <geom name="link13" type="capsule" fromto="0 0 0 0.0106666667 0 0" size="0.01"/>
                               <site name="arc3_start" pos="0.00733333333 0 0"/>
                               <body name="link14" pos="0.0106666667 0 0">
                                 <joint name="j13" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                <joint name="j13_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                 <geom name="link14" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                 <body name="link15" pos="0.00666666667 0 0">
                                   <joint name="j14" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                  <joint name="j14_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                   <geom name="link15" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                   <body name="link16" pos="0.00666666667 0 0">
                                     <joint name="j15" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                    <joint name="j15_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                     <geom name="link16" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                     <site name="arc3_mid" pos="0.00333333333 0 0"/>
                                     <body name="link17" pos="0.00666666667 0 0">
                                       <joint name="j16" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                      <joint name="j16_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                       <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                       <geom name="link17" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                       <body name="link18" pos="0.00666666667 0 0">
                                         <joint name="j17" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                        <joint name="j17_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                         <geom name="link18" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                         <body name="link19" pos="0.00666666667 0 0">
                                           <joint name="j18" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                          <joint name="j18_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                           <geom name="link19" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                           <site name="arc4_start" pos="0.00333333333 0 0"/>
                                           <body name="link20" pos="0.00666666667 0 0">
                                             <joint name="j19" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                            <joint name="j19_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                             <geom name="link20" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                             <body name="link21" pos="0.00666666667 0 0">
                                               <joint name="j20" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                              <joint name="j20_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                               <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                               <geom name="link21" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                               <body name="link22" pos="0.00666666667 0 0">
                                                 <joint name="j21" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                <joint name="j21_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                 <geom name="link22" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                 <site name="arc4_mid" pos="0.00333333333 0 0"/>
                                                 <body name="link23" pos="0.00666666667 0 0">
                                                   <joint name="j22" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                  <joint name="j22_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                   <geom name="link23" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                   <body name="link24" pos="0.00666666667 0 0">
                                                     <joint name="j23" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                    <joint name="j23_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                     <geom name="link24" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                     <body name="link25" pos="0.00666666667 0 0">
                                                       <joint name="j24" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                      <joint name="j24_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                       <inertial pos="0.00533333333 0 0" mass="0.01152" diaginertia="0.0000016668672 0.000000823088574 0.00000106223196"/>
                                                       <geom name="link25" type="capsule" fromto="0 0 0 0.0106666667 0 0" size="0.01"/>
                                                       <site name="arc5_start" pos="0.00733333333 0 0"/>
                                                       <body name="link26" pos="0.0106666667 0 0">
                                                         <joint name="j25" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                        <joint name="j25_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                         <geom name="link26" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                         <body name="link27" pos="0.00666666667 0 0">
                                                           <joint name="j26" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                          <joint name="j26_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                           <geom name="link27" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                           <body name="link28" pos="0.00666666667 0 0">
                                                             <joint name="j27" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                            <joint name="j27_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                             <geom name="link28" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                             <site name="arc5_mid" pos="0.00333333333 0 0"/>
                                                             <body name="link29" pos="0.00666666667 0 0">
                                                               <joint name="j28" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                              <joint name="j28_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                               <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                               <geom name="link29" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                               <body name="link30" pos="0.00666666667 0 0">
                                                                 <joint name="j29" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                <joint name="j29_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                 <geom name="link30" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                 <body name="link31" pos="0.00666666667 0 0">
                                                                   <joint name="j30" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                  <joint name="j30_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                   <geom name="link31" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                   <site name="arc6_start" pos="0.00333333333 0 0"/>
                                                                   <body name="link32" pos="0.00666666667 0 0">
                                                                     <joint name="j31" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                    <joint name="j31_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                     <geom name="link32" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                     <body name="link33" pos="0.00666666667 0 0">
                                                                       <joint name="j32" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                      <joint name="j32_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                       <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                       <geom name="link33" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                       <body name="link34" pos="0.00666666667 0 0">
                                                                         <joint name="j33" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                        <joint name="j33_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                         <geom name="link34" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                         <site name="arc6_mid" pos="0.00333333333 0 0"/>
                                                                         <body name="link35" pos="0.00666666667 0 0">
                                                                           <joint name="j34" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                          <joint name="j34_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                           <geom name="link35" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                           <body name="link36" pos="0.00666666667 0 0">
                                                                             <joint name="j35" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                            <joint name="j35_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                             <geom name="link36" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                             <body name="link37" pos="0.00666666667 0 0">
                                                                               <joint name="j36" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                              <joint name="j36_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                               <inertial pos="0.00533333333 0 0" mass="0.01152" diaginertia="0.0000016668672 0.000000823088574 0.00000106223196"/>
                                                                               <geom name="link37" type="capsule" fromto="0 0 0 0.0106666667 0 0" size="0.01"/>
                                                                               <site name="arc7_start" pos="0.00733333333 0 0"/>
                                                                               <body name="link38" pos="0.0106666667 0 0">
                                                                                 <joint name="j37" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                <joint name="j37_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                 <geom name="link38" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                 <body name="link39" pos="0.00666666667 0 0">
                                                                                   <joint name="j38" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                  <joint name="j38_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                   <geom name="link39" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                   <body name="link40" pos="0.00666666667 0 0">
                                                                                     <joint name="j39" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                    <joint name="j39_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                     <geom name="link40" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                     <site name="arc7_mid" pos="0.00333333333 0 0"/>
                                                                                     <body name="link41" pos="0.00666666667 0 0">
                                                                                       <joint name="j40" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                      <joint name="j40_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                       <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                       <geom name="link41" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                       <body name="link42" pos="0.00666666667 0 0">
                                                                                         <joint name="j41" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                        <joint name="j41_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                         <geom name="link42" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                         <body name="link43" pos="0.00666666667 0 0">
                                                                                           <joint name="j42" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                          <joint name="j42_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                           <geom name="link43" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                           <site name="arc8_start" pos="0.00333333333 0 0"/>
                                                                                           <body name="link44" pos="0.00666666667 0 0">
                                                                                             <joint name="j43" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                            <joint name="j43_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                             <geom name="link44" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                             <body name="link45" pos="0.00666666667 0 0">
                                                                                               <joint name="j44" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                              <joint name="j44_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                               <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                               <geom name="link45" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                               <body name="link46" pos="0.00666666667 0 0">
                                                                                                 <joint name="j45" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                <joint name="j45_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                 <geom name="link46" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                 <site name="arc8_mid" pos="0.00333333333 0 0"/>
                                                                                                 <body name="link47" pos="0.00666666667 0 0">
                                                                                                   <joint name="j46" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                  <joint name="j46_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                   <geom name="link47" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                   <body name="link48" pos="0.00666666667 0 0">
                                                                                                     <joint name="j47" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                    <joint name="j47_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                     <geom name="link48" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                     <body name="link49" pos="0.00666666667 0 0">
                                                                                                       <joint name="j48" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                      <joint name="j48_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                       <inertial pos="0.00533333333 0 0" mass="0.01152" diaginertia="0.0000016668672 0.000000823088574 0.00000106223196"/>
                                                                                                       <geom name="link49" type="capsule" fromto="0 0 0 0.0106666667 0 0" size="0.01"/>
                                                                                                       <site name="arc9_start" pos="0.00733333333 0 0"/>
                                                                                                       <body name="link50" pos="0.0106666667 0 0">
                                                                                                         <joint name="j49" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                        <joint name="j49_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                         <geom name="link50" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                         <body name="link51" pos="0.00666666667 0 0">
                                                                                                           <joint name="j50" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                          <joint name="j50_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                           <geom name="link51" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                           <body name="link52" pos="0.00666666667 0 0">
                                                                                                             <joint name="j51" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                            <joint name="j51_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                             <geom name="link52" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                             <site name="arc9_mid" pos="0.00333333333 0 0"/>
                                                                                                             <body name="link53" pos="0.00666666667 0 0">
                                                                                                               <joint name="j52" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                              <joint name="j52_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                               <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                               <geom name="link53" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                               <body name="link54" pos="0.00666666667 0 0">
                                                                                                                 <joint name="j53" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                <joint name="j53_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                 <geom name="link54" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                 <body name="link55" pos="0.00666666667 0 0">
                                                                                                                   <joint name="j54" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                  <joint name="j54_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                   <geom name="link55" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                   <site name="arc10_start" pos="0.00333333333 0 0"/>
                                                                                                                   <body name="link56" pos="0.00666666667 0 0">
                                                                                                                     <joint name="j55" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                    <joint name="j55_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                     <geom name="link56" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                     <body name="link57" pos="0.00666666667 0 0">
                                                                                                                       <joint name="j56" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                      <joint name="j56_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                       <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                       <geom name="link57" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                       <body name="link58" pos="0.00666666667 0 0">
                                                                                                                         <joint name="j57" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                        <joint name="j57_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                         <geom name="link58" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                         <site name="arc10_mid" pos="0.00333333333 0 0"/>
                                                                                                                         <body name="link59" pos="0.00666666667 0 0">
                                                                                                                           <joint name="j58" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                          <joint name="j58_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                           <geom name="link59" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                           <body name="link60" pos="0.00666666667 0 0">
                                                                                                                             <joint name="j59" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                            <joint name="j59_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                             <geom name="link60" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                             <body name="link61" pos="0.00666666667 0 0">
                                                                                                                               <joint name="j60" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                              <joint name="j60_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                               <inertial pos="0.00533333333 0 0" mass="0.01152" diaginertia="0.0000016668672 0.000000823088574 0.00000106223196"/>
                                                                                                                               <geom name="link61" type="capsule" fromto="0 0 0 0.0106666667 0 0" size="0.01"/>
                                                                                                                               <site name="arc11_start" pos="0.00733333333 0 0"/>
                                                                                                                               <body name="link62" pos="0.0106666667 0 0">
                                                                                                                                 <joint name="j61" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                <joint name="j61_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                 <geom name="link62" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                 <body name="link63" pos="0.00666666667 0 0">
                                                                                                                                   <joint name="j62" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                  <joint name="j62_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                   <geom name="link63" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                   <body name="link64" pos="0.00666666667 0 0">
                                                                                                                                     <joint name="j63" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                    <joint name="j63_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                     <geom name="link64" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                     <site name="arc11_mid" pos="0.00333333333 0 0"/>
                                                                                                                                     <body name="link65" pos="0.00666666667 0 0">
                                                                                                                                       <joint name="j64" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                      <joint name="j64_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                       <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                       <geom name="link65" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                       <body name="link66" pos="0.00666666667 0 0">
                                                                                                                                         <joint name="j65" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                        <joint name="j65_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                         <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                         <geom name="link66" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                         <body name="link67" pos="0.00666666667 0 0">
                                                                                                                                           <joint name="j66" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                          <joint name="j66_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                           <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                           <geom name="link67" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                           <site name="arc12_start" pos="0.00333333333 0 0"/>
                                                                                                                                           <body name="link68" pos="0.00666666667 0 0">
                                                                                                                                             <joint name="j67" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                            <joint name="j67_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                             <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                             <geom name="link68" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                             <body name="link69" pos="0.00666666667 0 0">
                                                                                                                                               <joint name="j68" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                              <joint name="j68_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                               <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                               <geom name="link69" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                               <body name="link70" pos="0.00666666667 0 0">
                                                                                                                                                 <joint name="j69" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                                <joint name="j69_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                                 <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                                 <geom name="link70" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                                 <site name="arc12_mid" pos="0.00333333333 0 0"/>
                                                                                                                                                 <body name="link71" pos="0.00666666667 0 0">
                                                                                                                                                   <joint name="j70" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                                  <joint name="j70_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                                   <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                                   <geom name="link71" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                                   <body name="link72" pos="0.00666666667 0 0">
                                                                                                                                                     <joint name="j71" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                                    <joint name="j71_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                                     <inertial pos="0.00333333333 0 0" mass="0.0072" diaginertia="0.000001041792 0.000000472830359 0.000000622294974"/>
                                                                                                                                                     <geom name="link72" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                                                                                                     <body name="link73" pos="0.00666666667 0 0">
                                                                                                                                                       <joint name="j72" type="hinge" axis="0 0 -1" range="-0.42688 0.42688" stiffness="46.5359117" damping="0.465359117" armature="0.0000465359117"/>
+                                                                                                                                                      <joint name="j72_pitch" type="hinge" axis="0 1 0" stiffness="0.92802048" damping="0.0092802048" armature="0.00000092802048"/>
                                                                                                                                                       <inertial pos="0.00166666667 0 0" mass="0.0036" diaginertia="0.000000520896 0.000000226415179 0.000000301147487"/>
                                                                                                                                                       <geom name="link73" type="capsule" fromto="0 0 0 0.00333333333 0 0" size="0.01"/>
                                                                                                                                                     </body>
@@ -413,79 +490,79 @@
     </body>
   </worldbody>
   <contact>
-    <pair geom1="link1" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link2" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link3" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link4" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link5" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link6" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link7" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link8" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link9" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link10" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link11" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link12" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link13" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link14" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link15" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link16" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link17" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link18" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link19" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link20" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link21" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link22" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link23" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link24" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link25" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link26" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link27" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link28" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link29" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link30" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link31" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link32" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link33" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link34" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link35" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link36" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link37" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link38" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link39" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link40" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link41" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link42" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link43" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link44" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link45" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link46" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link47" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link48" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link49" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link50" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link51" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link52" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link53" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link54" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link55" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link56" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link57" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link58" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link59" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link60" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link61" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link62" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link63" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link64" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link65" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link66" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link67" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link68" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link69" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link70" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link71" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link72" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link73" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
+    <pair geom1="link1" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link2" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link3" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link4" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link5" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link6" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link7" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link8" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link9" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link10" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link11" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link12" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link13" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link14" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link15" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link16" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link17" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link18" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link19" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link20" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link21" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link22" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link23" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link24" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link25" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link26" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link27" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link28" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link29" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link30" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link31" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link32" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link33" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link34" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link35" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link36" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link37" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link38" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link39" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link40" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link41" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link42" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link43" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link44" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link45" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link46" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link47" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link48" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link49" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link50" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link51" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link52" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link53" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link54" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link55" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link56" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link57" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link58" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link59" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link60" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link61" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link62" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link63" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link64" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link65" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link66" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link67" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link68" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link69" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link70" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link71" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link72" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link73" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
   </contact>
   <tendon>
     <fixed name="path1">
@@ -648,6 +725,6 @@
     <motor name="path4" tendon="path4" gear="1" ctrlrange="0 552"/>
   </actuator>
   <keyframe>
-    <key name="start" qpos="0 0 0.01 1 0 0 0 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.21344 0.21344 0.21344 0.21344 0.21344 0.21344 0.21344 0.21344 0.21344 0.21344 0.21344 0.21344 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.0000000000000000225069622 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 -0.21344 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622 0.0000000000000000225069622" ctrl="276 552 276 0"/>
+    <key name="start" qpos="0 0 0.01 1 0 0 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 0.21344 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.0000000000000000225069622 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 -0.21344 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0 0.0000000000000000225069622 0" ctrl="276 552 276 0"/>
   </keyframe>
 </mujoco>

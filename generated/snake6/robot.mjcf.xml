@@ -9,6 +9,11 @@
      exactly at each hinge's own target, its share of the arc's bend (K_b * dp * l), so every hinge
      tracks its target although 4 actuators drive them all. A position servo on a tendon of several
      hinges would pin only their weighted sum; export.actuators = "joints" gives one position actuator per hinge. -->
+<!-- Contacts: one capsule-floor pair per link (condim 3, elliptic cone: the friction law of maximum dissipation), stiff
+     (solref 0.002 1) so that the crawling speed no longer depends on the contact time constant or on where the
+     kinematic tree is rooted. Each yaw hinge has a pitch hinge (*_pitch) with the section's own E*I_y/l beside
+     it: the body bends to the floor, so that each link carries its own weight, as the serpentine model assumes.
+     docs/mujoco.md has the experiments. -->
 <mujoco model="snake6">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
   <option timestep="0.001" gravity="0 0 -9.81" integrator="implicitfast" cone="elliptic"/>
@@ -29,169 +34,205 @@
       <site name="arc1_start" pos="0 0 0"/>
       <body name="link2" pos="0.00666666667 0 0">
         <joint name="j1" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+        <joint name="j1_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
         <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
         <geom name="link2" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
         <body name="link3" pos="0.0133333333 0 0">
           <joint name="j2" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+          <joint name="j2_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
           <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
           <geom name="link3" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
           <site name="arc1_mid" pos="0 0 0"/>
           <body name="link4" pos="0.0133333333 0 0">
             <joint name="j3" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+            <joint name="j3_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
             <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
             <geom name="link4" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
             <site name="arc2_start" pos="0.00666666667 0 0"/>
             <body name="link5" pos="0.0133333333 0 0">
               <joint name="j4" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+              <joint name="j4_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
               <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
               <geom name="link5" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
               <body name="link6" pos="0.0133333333 0 0">
                 <joint name="j5" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                <joint name="j5_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                 <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                 <geom name="link6" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                 <site name="arc2_mid" pos="0 0 0"/>
                 <body name="link7" pos="0.0133333333 0 0">
                   <joint name="j6" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                  <joint name="j6_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                   <inertial pos="0.00866666667 0 0" mass="0.0019382272" diaginertia="0.000000280448554 0.000000168633939 0.000000208869548"/>
                   <geom name="link7" type="capsule" fromto="0 0 0 0.0173333333 0 0" size="0.01"/>
                   <site name="arc3_start" pos="0.0106666667 0 0"/>
                   <body name="link8" pos="0.0173333333 0 0">
                     <joint name="j7" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                    <joint name="j7_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                     <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                     <geom name="link8" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                     <body name="link9" pos="0.0133333333 0 0">
                       <joint name="j8" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                      <joint name="j8_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                       <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                       <geom name="link9" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                       <site name="arc3_mid" pos="0 0 0"/>
                       <body name="link10" pos="0.0133333333 0 0">
                         <joint name="j9" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                        <joint name="j9_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                         <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                         <geom name="link10" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                         <site name="arc4_start" pos="0.00666666667 0 0"/>
                         <body name="link11" pos="0.0133333333 0 0">
                           <joint name="j10" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                          <joint name="j10_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                           <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                           <geom name="link11" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                           <body name="link12" pos="0.0133333333 0 0">
                             <joint name="j11" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                            <joint name="j11_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                             <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                             <geom name="link12" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                             <site name="arc4_mid" pos="0 0 0"/>
                             <body name="link13" pos="0.0133333333 0 0">
                               <joint name="j12" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                              <joint name="j12_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                               <inertial pos="0.00866666667 0 0" mass="0.0019382272" diaginertia="0.000000280448554 0.000000168633939 0.000000208869548"/>
                               <geom name="link13" type="capsule" fromto="0 0 0 0.0173333333 0 0" size="0.01"/>
                               <site name="arc5_start" pos="0.0106666667 0 0"/>
                               <body name="link14" pos="0.0173333333 0 0">
                                 <joint name="j13" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                <joint name="j13_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                 <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                 <geom name="link14" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                 <body name="link15" pos="0.0133333333 0 0">
                                   <joint name="j14" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                  <joint name="j14_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                   <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                   <geom name="link15" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                   <site name="arc5_mid" pos="0 0 0"/>
                                   <body name="link16" pos="0.0133333333 0 0">
                                     <joint name="j15" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                    <joint name="j15_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                     <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                     <geom name="link16" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                     <site name="arc6_start" pos="0.00666666667 0 0"/>
                                     <body name="link17" pos="0.0133333333 0 0">
                                       <joint name="j16" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                      <joint name="j16_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                       <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                       <geom name="link17" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                       <body name="link18" pos="0.0133333333 0 0">
                                         <joint name="j17" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                        <joint name="j17_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                         <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                         <geom name="link18" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                         <site name="arc6_mid" pos="0 0 0"/>
                                         <body name="link19" pos="0.0133333333 0 0">
                                           <joint name="j18" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                          <joint name="j18_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                           <inertial pos="0.00866666667 0 0" mass="0.0019382272" diaginertia="0.000000280448554 0.000000168633939 0.000000208869548"/>
                                           <geom name="link19" type="capsule" fromto="0 0 0 0.0173333333 0 0" size="0.01"/>
                                           <site name="arc7_start" pos="0.0106666667 0 0"/>
                                           <body name="link20" pos="0.0173333333 0 0">
                                             <joint name="j19" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                            <joint name="j19_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                             <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                             <geom name="link20" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                             <body name="link21" pos="0.0133333333 0 0">
                                               <joint name="j20" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                              <joint name="j20_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                               <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                               <geom name="link21" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                               <site name="arc7_mid" pos="0 0 0"/>
                                               <body name="link22" pos="0.0133333333 0 0">
                                                 <joint name="j21" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                <joint name="j21_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                 <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                 <geom name="link22" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                 <site name="arc8_start" pos="0.00666666667 0 0"/>
                                                 <body name="link23" pos="0.0133333333 0 0">
                                                   <joint name="j22" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                  <joint name="j22_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                   <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                   <geom name="link23" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                   <body name="link24" pos="0.0133333333 0 0">
                                                     <joint name="j23" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                    <joint name="j23_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                     <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                     <geom name="link24" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                     <site name="arc8_mid" pos="0 0 0"/>
                                                     <body name="link25" pos="0.0133333333 0 0">
                                                       <joint name="j24" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                      <joint name="j24_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                       <inertial pos="0.00866666667 0 0" mass="0.0019382272" diaginertia="0.000000280448554 0.000000168633939 0.000000208869548"/>
                                                       <geom name="link25" type="capsule" fromto="0 0 0 0.0173333333 0 0" size="0.01"/>
                                                       <site name="arc9_start" pos="0.0106666667 0 0"/>
                                                       <body name="link26" pos="0.0173333333 0 0">
                                                         <joint name="j25" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                        <joint name="j25_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                         <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                         <geom name="link26" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                         <body name="link27" pos="0.0133333333 0 0">
                                                           <joint name="j26" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                          <joint name="j26_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                           <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                           <geom name="link27" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                           <site name="arc9_mid" pos="0 0 0"/>
                                                           <body name="link28" pos="0.0133333333 0 0">
                                                             <joint name="j27" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                            <joint name="j27_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                             <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                             <geom name="link28" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                             <site name="arc10_start" pos="0.00666666667 0 0"/>
                                                             <body name="link29" pos="0.0133333333 0 0">
                                                               <joint name="j28" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                              <joint name="j28_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                               <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                               <geom name="link29" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                               <body name="link30" pos="0.0133333333 0 0">
                                                                 <joint name="j29" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                                <joint name="j29_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                                 <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                                 <geom name="link30" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                                 <site name="arc10_mid" pos="0 0 0"/>
                                                                 <body name="link31" pos="0.0133333333 0 0">
                                                                   <joint name="j30" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                                  <joint name="j30_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                                   <inertial pos="0.00866666667 0 0" mass="0.0019382272" diaginertia="0.000000280448554 0.000000168633939 0.000000208869548"/>
                                                                   <geom name="link31" type="capsule" fromto="0 0 0 0.0173333333 0 0" size="0.01"/>
                                                                   <site name="arc11_start" pos="0.0106666667 0 0"/>
                                                                   <body name="link32" pos="0.0173333333 0 0">
                                                                     <joint name="j31" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                                    <joint name="j31_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                                     <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                                     <geom name="link32" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                                     <body name="link33" pos="0.0133333333 0 0">
                                                                       <joint name="j32" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                                      <joint name="j32_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                                       <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                                       <geom name="link33" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                                       <site name="arc11_mid" pos="0 0 0"/>
                                                                       <body name="link34" pos="0.0133333333 0 0">
                                                                         <joint name="j33" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                                        <joint name="j33_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                                         <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                                         <geom name="link34" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                                         <site name="arc12_start" pos="0.00666666667 0 0"/>
                                                                         <body name="link35" pos="0.0133333333 0 0">
                                                                           <joint name="j34" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                                          <joint name="j34_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                                           <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                                           <geom name="link35" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                                           <body name="link36" pos="0.0133333333 0 0">
                                                                             <joint name="j35" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                                            <joint name="j35_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                                             <inertial pos="0.00666666667 0 0" mass="0.001490944" diaginertia="0.000000215729657 0.000000114477654 0.000000145428122"/>
                                                                             <geom name="link36" type="capsule" fromto="0 0 0 0.0133333333 0 0" size="0.01"/>
                                                                             <site name="arc12_mid" pos="0 0 0"/>
                                                                             <body name="link37" pos="0.0133333333 0 0">
                                                                               <joint name="j36" type="hinge" axis="0 0 -1" range="-0.266597282 0.266597282" stiffness="7.743168" damping="0.07743168" armature="0.000007743168"/>
+                                                                              <joint name="j36_pitch" type="hinge" axis="0 1 0" stiffness="5.800128" damping="0.05800128" armature="0.000005800128"/>
                                                                               <inertial pos="0.00333333333 0 0" mass="0.000745472" diaginertia="0.000000107864829 0.0000000489558046 0.0000000644310388"/>
                                                                               <geom name="link37" type="capsule" fromto="0 0 0 0.00666666667 0 0" size="0.01"/>
                                                                             </body>
@@ -233,43 +274,43 @@
     </body>
   </worldbody>
   <contact>
-    <pair geom1="link1" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link2" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link3" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link4" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link5" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link6" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link7" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link8" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link9" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link10" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link11" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link12" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link13" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link14" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link15" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link16" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link17" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link18" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link19" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link20" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link21" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link22" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link23" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link24" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link25" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link26" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link27" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link28" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link29" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link30" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link31" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link32" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link33" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link34" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link35" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link36" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
-    <pair geom1="link37" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001"/>
+    <pair geom1="link1" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link2" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link3" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link4" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link5" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link6" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link7" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link8" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link9" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link10" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link11" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link12" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link13" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link14" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link15" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link16" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link17" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link18" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link19" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link20" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link21" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link22" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link23" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link24" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link25" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link26" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link27" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link28" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link29" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link30" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link31" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link32" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link33" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link34" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link35" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link36" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link37" geom2="floor" condim="3" friction="0.33 0.585 0.005 0.0001 0.0001" solref="0.002 1"/>
   </contact>
   <tendon>
     <fixed name="path1">
@@ -360,6 +401,6 @@
     <motor name="path4" tendon="path4" gear="1" ctrlrange="0 206.842719"/>
   </actuator>
   <keyframe>
-    <key name="start" qpos="0 0 0.01 1 0 0 0 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 -0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 0.133298641 -0.133298641 -0.133298641 -0.133298641" ctrl="172.368932 0 0 172.368932"/>
+    <key name="start" qpos="0 0 0.01 1 0 0 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 0.133298641 0 -0.133298641 0 -0.133298641 0 -0.133298641 0" ctrl="172.368932 0 0 172.368932"/>
   </keyframe>
 </mujoco>

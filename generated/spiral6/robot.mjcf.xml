@@ -9,6 +9,10 @@
      exactly at each hinge's own target, its share of the arc's bend, so every hinge
      tracks its target although 3 actuators drive them all. A position servo on a tendon of several
      hinges would pin only their weighted sum; export.actuators = "joints" gives one position actuator per hinge. -->
+<!-- Contacts: one capsule-floor pair per link (condim 3, elliptic cone: the friction law of maximum dissipation), stiff
+     (solref 0.002 1) so that the crawling speed no longer depends on the contact time constant or on where the
+     kinematic tree is rooted.
+     docs/mujoco.md has the experiments. -->
 <mujoco model="spiral6">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
   <option timestep="0.001" gravity="0 0 -9.81" integrator="implicitfast" cone="elliptic"/>
@@ -401,67 +405,67 @@
     </body>
   </worldbody>
   <contact>
-    <pair geom1="link1" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link2" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link3" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link4" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link5" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link6" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link7" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link8" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link9" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link10" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link11" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link12" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link13" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link14" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link15" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link16" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link17" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link18" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link19" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link20" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link21" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link22" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link23" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link24" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link25" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link26" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link27" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link28" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link29" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link30" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link31" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link32" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link33" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link34" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link35" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link36" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link37" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link38" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link39" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link40" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link41" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link42" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link43" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link44" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link45" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link46" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link47" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link48" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link49" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link50" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link51" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link52" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link53" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link54" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link55" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link56" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link57" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link58" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link59" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link60" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
-    <pair geom1="link61" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001"/>
+    <pair geom1="link1" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link2" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link3" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link4" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link5" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link6" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link7" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link8" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link9" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link10" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link11" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link12" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link13" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link14" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link15" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link16" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link17" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link18" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link19" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link20" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link21" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link22" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link23" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link24" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link25" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link26" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link27" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link28" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link29" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link30" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link31" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link32" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link33" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link34" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link35" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link36" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link37" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link38" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link39" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link40" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link41" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link42" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link43" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link44" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link45" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link46" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link47" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link48" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link49" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link50" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link51" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link52" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link53" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link54" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link55" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link56" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link57" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link58" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link59" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link60" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
+    <pair geom1="link61" geom2="floor" condim="3" friction="1 1.5 0.005 0.0001 0.0001" solref="0.002 1"/>
   </contact>
   <tendon>
     <fixed name="path1">

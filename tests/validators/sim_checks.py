@@ -15,6 +15,11 @@ when a check fails, with the reason on stderr. Used by tests/sim_export.rs.
                         1..4 played as 3, 4, 1, 2, which swaps every half-module's left
                         and right chambers) for 10 s and integrate the COM velocity along
                         the tail-to-head direction: > 0 means it moved towards its head
+  speed BUILD [--periods N]
+                        play controls.csv for N periods (default 12) and report the COM
+                        speed and the direction of travel relative to the body's heading
+                        (the length-weighted mean link direction) over the last half of
+                        them, whole periods, as the serpentine model's summary does
   track BUILD           hinge angles MuJoCo reaches from controls.csv: every 8th row
                         held without gravity or contacts until settled ("static"), and
                         every row of the 3rd period played on the floor ("dynamic")
@@ -181,7 +186,16 @@ def mujoco_name(m, i):
 def hinge_angles_now(m, d):
     import mujoco
 
-    return [float(d.qpos[m.jnt_qposadr[j]]) for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    return [float(d.qpos[m.jnt_qposadr[j]]) for j in bending_hinges(m)]
+
+
+def bending_hinges(m):
+    """The hinges the drive bends: every hinge but the free pitch hinges (`*_pitch`)
+    that let a planar snake's links rest on the floor."""
+    import mujoco
+
+    return [j for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
+            and not mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j).endswith("_pitch")]
 
 
 def track(build):
@@ -197,7 +211,7 @@ def track(build):
     m.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     d = mujoco.MjData(m)
     _, table, _ = run_mujoco.load_controls(os.path.join(build, "controls.csv"), m)
-    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in range(m.njnt) if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in bending_hinges(m)]
     static = {}
     for i in range(0, len(times), 8):
         mujoco.mj_resetData(m, d)
@@ -222,6 +236,45 @@ def track(build):
     if run_mujoco.unstable(d) or not np.all(np.isfinite(d.qpos)):
         fail("MuJoCo went unstable (NaN or huge accelerations, after which it resets the state) or the state became non-finite")
     print(json.dumps({"hinges": names, "static": static, "dynamic": dynamic}))
+
+
+def mean_heading(m, d, bodies, lengths):
+    """The body's heading: the length-weighted mean of the links' directions, unwrapped
+    from tail to head (the serpentine model's mean tangent angle)."""
+    angles = np.unwrap([math.atan2(d.xmat[b][3], d.xmat[b][0]) for b in bodies])
+    return float(np.dot(angles, lengths) / np.sum(lengths))
+
+
+def speed(build, periods):
+    import mujoco
+    import run_mujoco
+
+    m = mujoco.MjModel.from_xml_path(os.path.join(build, "robot.mjcf.xml"))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, 0)
+    times, table, period = run_mujoco.load_controls(os.path.join(build, "controls.csv"), m)
+    bodies = list(range(1, m.nbody))
+    lengths = np.array([2 * m.geom_size[m.body_geomadr[b]][1] for b in bodies])
+    mujoco.mj_forward(m, d)
+    steps = int(round(period / m.opt.timestep))
+    starts = [(d.subtree_com[1][:2].copy(), mean_heading(m, d, bodies, lengths))]
+    for _ in range(periods):
+        for _ in range(steps):
+            d.ctrl[:] = run_mujoco.control_at(d.time, times, table, period)
+            mujoco.mj_step(m, d)
+        starts.append((d.subtree_com[1][:2].copy(), mean_heading(m, d, bodies, lengths)))
+    if run_mujoco.unstable(d) or not np.all(np.isfinite(d.qpos)):
+        fail("MuJoCo went unstable (NaN or huge accelerations, after which it resets the state) or the state became non-finite")
+    (a, ha), (b, hb) = starts[periods // 2], starts[periods]
+    span = (periods - periods // 2) * period
+    move = b - a
+    rel = math.atan2(move[1], move[0]) - 0.5 * (ha + hb)
+    print(json.dumps({
+        "speed_m_per_s": float(np.linalg.norm(move)) / span,
+        "travel_vs_heading_deg": math.degrees((rel + math.pi) % (2 * math.pi) - math.pi),
+        "periods": periods,
+        "per_period_m_per_s": [float(np.linalg.norm(starts[i + 1][0] - starts[i][0])) / period for i in range(periods)],
+    }))
 
 
 def two_hinges(first_axis, alpha, phi):
@@ -360,6 +413,9 @@ def main():
     tr.add_argument("build")
     tr.add_argument("--mirror", action="store_true")
     sub.add_parser("track").add_argument("build")
+    sp = sub.add_parser("speed")
+    sp.add_argument("build")
+    sp.add_argument("--periods", type=int, default=12)
     u = sub.add_parser("urdf")
     u.add_argument("build")
     u.add_argument("--fixed", action="store_true")
@@ -380,6 +436,8 @@ def main():
         urdf(a.build, a.fixed)
     elif a.cmd == "travel":
         travel(a.build, mirror=a.mirror)
+    elif a.cmd == "speed":
+        speed(a.build, a.periods)
     elif a.cmd == "track":
         track(a.build)
     elif a.cmd == "tendons":

@@ -3,7 +3,10 @@
 //!
 //! Capsule links (the only shape whose contact frame follows the link, so that
 //! anisotropic friction works), one `<contact><pair>` per link with the floor
-//! (condim 3, elliptic cone), hinges with stiffness E·I/l, stiffness-proportional
+//! (condim 3, elliptic cone, stiff: [`Chain::contact_timeconst`]), for planar snakes a
+//! pitch hinge of the section's E·I_y/l beside every yaw hinge so that the body rests
+//! on the floor under its own weight ([`snakec_core::model::chain::PitchHinge`]; both
+//! measured in docs/mujoco.md), hinges with stiffness E·I/l, stiffness-proportional
 //! damping and an armature that keeps the stiff, light chain stable at the time step
 //! (model::chain). The actuators are, by `export.actuators`:
 //! - `air-paths` (the default, planar and spiral with a pressure drive): one motor per
@@ -50,6 +53,8 @@ pub fn actuator_names(c: &Chain) -> Vec<String> {
 #[derive(Serialize)]
 struct JointCtx {
     name: String,
+    /// The pitch hinge beside a planar yaw hinge (name, stiffness, damping, armature).
+    pitch: Option<[String; 4]>,
     axis: String,
     range: String,
     stiffness: String,
@@ -111,6 +116,7 @@ struct Ctx {
     k: usize,
     shape_error_mm: String,
     timestep: String,
+    solref: String,
     gravity: String,
     bodies: Vec<BodyCtx>,
     closing: Vec<String>,
@@ -120,6 +126,7 @@ struct Ctx {
     fixed: Vec<FixedCtx>,
     air_paths: bool,
     spiral: bool,
+    drape: bool,
     actuators: Vec<ActCtx>,
     key_qpos: String,
     key_ctrl: String,
@@ -150,6 +157,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
             .flat_map(|j| {
                 j.hinges.iter().map(move |h| JointCtx {
                     name: h.name.clone(),
+                    pitch: j.pitch.as_ref().map(|p| [p.name.clone(), n(p.stiffness), n(p.damping), n(p.armature)]),
                     axis: ns(&h.axis),
                     range: ns(&[-j.range, j.range]),
                     stiffness: n(j.stiffness + servo),
@@ -248,7 +256,13 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         key_qpos.extend_from_slice(&root_pos);
         key_qpos.extend_from_slice(&root_quat);
     }
-    key_qpos.extend_from_slice(q0);
+    for &q in q0 {
+        key_qpos.push(q);
+        if c.drape {
+            // The pitch hinge starts flat (every planar joint has one yaw hinge).
+            key_qpos.push(0.0);
+        }
+    }
     let ctx = Ctx {
         robot: inst.design.name.clone(),
         links: c.links.len(),
@@ -256,6 +270,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         k: c.k,
         shape_error_mm: n(c.shape_error * 1e3),
         timestep: n(c.timestep),
+        solref: ns(&[c.contact_timeconst, 1.0]),
         gravity: n(inst.design.environment.gravity),
         bodies,
         closing,
@@ -266,6 +281,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         fixed,
         air_paths,
         spiral: matches!(inst.design.body, snakec_core::design::Body::Spiral(_)),
+        drape: c.drape,
         actuators,
         key_qpos: ns(&key_qpos),
         key_ctrl: ns(inst.controls.first().map_or(&[][..], |(_, v)| &v[..])),

@@ -95,6 +95,20 @@ pub struct Joint {
     pub armature: f64,
     /// Symmetric joint limit, rad.
     pub range: f64,
+    /// The pitch hinge beside a planar yaw hinge in the MJCF, when the chain drapes.
+    pub pitch: Option<PitchHinge>,
+}
+
+/// A hinge about the link's y axis that lets a planar chain bend out of its plane as
+/// its section does (E·I_y/l), so that each link rests on the floor under its own
+/// weight; nothing drives it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PitchHinge {
+    pub name: String,
+    /// E·I_y/l, N·m/rad.
+    pub stiffness: f64,
+    pub damping: f64,
+    pub armature: f64,
 }
 
 /// A point on a link, in the link frame (x along the backbone).
@@ -184,6 +198,11 @@ pub struct Chain {
     pub mu_lateral: f64,
     /// Integration step chosen for the stiffest joint, s.
     pub timestep: f64,
+    /// Time constant of the link-floor contacts (MuJoCo's solref), s.
+    pub contact_timeconst: f64,
+    /// Whether every yaw hinge gets a pitch hinge beside it in the MJCF ([`PitchHinge`]),
+    /// so that the body bends out of its plane as its section allows (planar snakes).
+    pub drape: bool,
     pub total_mass: f64,
     pub length: f64,
     /// What MuJoCo/URDF cannot express of this design, or what was assumed.
@@ -604,6 +623,17 @@ pub fn build_driven(
         j.range = range;
     }
     let timestep = nice_step((tau / 5.0).min(1e-3));
+    // Stiff contacts, as near rigid Coulomb friction as the step allows (MuJoCo wants
+    // the time constant at least twice the step). MuJoCo's default 20 ms made snake6's
+    // speed depend on where the kinematic tree is rooted and on the time constant
+    // itself; from 5 ms down it no longer changes (docs/mujoco.md).
+    let contact_timeconst = (2.0 * timestep).max(0.002);
+    // A planar chain's yaw hinges leave it rigid out of the plane: a rigid body on
+    // many soft contacts spreads its weight as the contacts' regularisation dictates,
+    // not as gravity does (measured: 0 to 2.7 times each node's share). A pitch hinge
+    // at every joint with the section's own out-of-plane stiffness E·I_y/l lets the
+    // body bend to the floor as the real one does (docs/mujoco.md).
+    let drape = matches!(d.body, Body::Planar(_)) && root == Root::Free;
     // The links are light (inertia ~1e-7 kg·m² about a hinge) and the hinges stiff, so
     // ω = √(k/I) is ~10⁴ rad/s and MuJoCo's explicit part (stiffness, Coriolis) is
     // unstable at any practical step: a step change of the command blows snake6 up. An
@@ -612,6 +642,18 @@ pub fn build_driven(
     // step it is nearer that than without (0.090 against 0.075).
     for j in joints.iter_mut() {
         j.armature = (j.stiffness + servo_kp) * timestep * timestep;
+    }
+    if drape {
+        // The same stiffness-proportional damping and armature as the yaw hinges.
+        for j in joints.iter_mut() {
+            let k = sect.pitch_ei / j.l;
+            j.pitch = Some(PitchHinge {
+                name: format!("{}_pitch", j.hinges[0].name),
+                stiffness: k,
+                damping: tau * k,
+                armature: k * timestep * timestep,
+            });
+        }
     }
 
     // Arm cables (layout: model::cable::layout_angle, shared with the statics and the
@@ -731,6 +773,8 @@ pub fn build_driven(
         mu_axial,
         mu_lateral,
         timestep,
+        contact_timeconst,
+        drape,
         total_mass,
         length,
         limitations,
@@ -794,7 +838,8 @@ pub fn floor_friction(d: &Design) -> (f64, f64, Vec<String>) {
     }
     if matches!(d.body, Body::Planar(_)) {
         notes.push("MuJoCo's elliptic friction cone applies the law of maximum dissipation, not eq 4.7 as written: compare it with the serpentine model under simulation.friction_law = \"max-dissipation\"".into());
-        notes.push("MuJoCo's soft contacts make the crawling speed depend on the contact time constant (solref) and the time step (snake6, lag: 0.062 m/s at the 1 ms step, 0.068 at 0.2 ms, 0.052 with solref 5 ms instead of 20 ms; lead: 0.090 m/s, although the serpentine model mirrors lag exactly); the direction of travel does not".into());
+        notes.push("the MJCF's contacts are stiff (solref 2 ms, at least twice the step) and a pitch hinge with the section's own E*I_y/l beside each yaw hinge (*_pitch) lets the body rest on the floor as its weight, not the contacts' regularisation, dictates; so the speed no longer depends on solref or on where the kinematic tree is rooted, and lag and lead agree".into());
+        notes.push("MuJoCo against the serpentine model under max dissipation on MuJoCo's floor (snake6, converged): within 9 % for RA and CA skins, lag and lead (docs/mujoco.md)".into());
     }
     notes.push(
         "URDF has no anisotropic friction: PyBullet needs changeDynamics(anisotropicFriction) at run time".into(),
@@ -811,6 +856,9 @@ struct Section {
     jyy: f64,
     jzz: f64,
     radius: f64,
+    /// E·I about the section's y axis (out of a planar body's plane), N·m²; 0 when
+    /// the chain does not drape.
+    pitch_ei: f64,
 }
 
 impl Section {
@@ -821,6 +869,7 @@ impl Section {
             jyy: density * area * r * r / 4.0,
             jzz: density * area * r * r / 4.0,
             radius: r,
+            pitch_ei: 0.0,
         }
     }
 }
@@ -858,11 +907,12 @@ fn planar(
         None => density * area,
     };
     let scale = rho_l / area.max(1e-12);
-    let sect = Section { mass_per_len: rho_l, jyy: scale * iz, jzz: scale * iy, radius: 0.5 * w.min(h) };
     let e = d.material.youngs_modulus.unwrap_or_else(|| {
         lim.push(format!("material.youngs_modulus is not given: joint stiffness assumes E = {DEFAULT_E} Pa"));
         DEFAULT_E
     });
+    let sect =
+        Section { mass_per_len: rho_l, jyy: scale * iz, jzz: scale * iy, radius: 0.5 * w.min(h), pitch_ei: e * iy };
     let ei = e * iz;
     let sign = d.waveform.phase.sign();
     let motion = match (d.waveform.kind, airpaths, drive) {
@@ -1076,7 +1126,18 @@ fn assemble(pieces: &[Piece], k: usize, three_d: bool, sect: &Section, ei: f64) 
                     ],
                 )
             };
-            Joint { link: i + 1, group, kind, hinges, l, stiffness: ei / l, damping: 0.0, armature: 0.0, range: 0.0 }
+            Joint {
+                link: i + 1,
+                group,
+                kind,
+                hinges,
+                l,
+                stiffness: ei / l,
+                damping: 0.0,
+                armature: 0.0,
+                range: 0.0,
+                pitch: None,
+            }
         })
         .collect();
     (links, joints)
