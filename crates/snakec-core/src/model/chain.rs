@@ -23,7 +23,7 @@ use super::airpath::delta_p;
 use super::airpath::AirPathMap;
 use super::allocation::SpiralAllocation;
 use super::waveform::{Drive, PressureDrive};
-use crate::design::{Body, Design, Handedness, Planar, WaveKind};
+use crate::design::{Actuators, Body, Design, Handedness, Planar, WaveKind};
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use std::f64::consts::{PI, TAU};
 
@@ -95,6 +95,20 @@ pub struct Joint {
     pub armature: f64,
     /// Symmetric joint limit, rad.
     pub range: f64,
+    /// The pitch hinge beside a planar yaw hinge in the MJCF, when the chain drapes.
+    pub pitch: Option<PitchHinge>,
+}
+
+/// A hinge about the link's y axis that lets a planar chain bend out of its plane as
+/// its section does (E·I_y/l), so that each link rests on the floor under its own
+/// weight; nothing drives it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PitchHinge {
+    pub name: String,
+    /// E·I_y/l, N·m/rad.
+    pub stiffness: f64,
+    pub damping: f64,
+    pub armature: f64,
 }
 
 /// A point on a link, in the link frame (x along the backbone).
@@ -133,6 +147,20 @@ pub struct Cable {
     pub rest_length: f64,
 }
 
+/// One air path (planar) or chamber path (spiral) as the MJCF drives it under
+/// `export.actuators = "air-paths"`: a fixed tendon over the hinges the path bends.
+/// A force of p (the path's pressure) on it puts `moment[h]·p` on hinge h, which the
+/// hinge's spring (its stiffness plus the servo stiffness) balances at `gain[h]·p`:
+/// the hinge angle the path's pressure commands through the air-path map and K_b.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathTendon {
+    pub name: String,
+    /// Hinge angle per pascal on this path, rad/Pa, for every hinge in joint-then-hinge order.
+    pub gain: Vec<f64>,
+    /// Moment on every hinge per pascal, (E·I/l + servo stiffness)·gain, N·m/Pa.
+    pub moment: Vec<f64>,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Root {
     /// Free-floating (snakes on the floor).
@@ -147,6 +175,9 @@ pub struct Chain {
     pub links: Vec<Link>,
     pub joints: Vec<Joint>,
     pub cables: Vec<Cable>,
+    /// The air paths as tendons, when the MJCF's actuators are the paths (empty
+    /// otherwise: per-hinge actuators, or the arm's cables).
+    pub paths: Vec<PathTendon>,
     pub root: Root,
     /// Links per arc.
     pub k: usize,
@@ -167,6 +198,11 @@ pub struct Chain {
     pub mu_lateral: f64,
     /// Integration step chosen for the stiffest joint, s.
     pub timestep: f64,
+    /// Time constant of the link-floor contacts (MuJoCo's solref), s.
+    pub contact_timeconst: f64,
+    /// Whether every yaw hinge gets a pitch hinge beside it in the MJCF ([`PitchHinge`]),
+    /// so that the body bends out of its plane as its section allows (planar snakes).
+    pub drape: bool,
     pub total_mass: f64,
     pub length: f64,
     /// What MuJoCo/URDF cannot express of this design, or what was assumed.
@@ -587,6 +623,17 @@ pub fn build_driven(
         j.range = range;
     }
     let timestep = nice_step((tau / 5.0).min(1e-3));
+    // Stiff contacts, as near rigid Coulomb friction as the step allows (MuJoCo wants
+    // the time constant at least twice the step). MuJoCo's default 20 ms made snake6's
+    // speed depend on where the kinematic tree is rooted and on the time constant
+    // itself; from 5 ms down it no longer changes (docs/mujoco.md).
+    let contact_timeconst = (2.0 * timestep).max(0.002);
+    // A planar chain's yaw hinges leave it rigid out of the plane: a rigid body on
+    // many soft contacts spreads its weight as the contacts' regularisation dictates,
+    // not as gravity does (measured: 0 to 2.7 times each node's share). A pitch hinge
+    // at every joint with the section's own out-of-plane stiffness E·I_y/l lets the
+    // body bend to the floor as the real one does (docs/mujoco.md).
+    let drape = matches!(d.body, Body::Planar(_)) && root == Root::Free;
     // The links are light (inertia ~1e-7 kg·m² about a hinge) and the hinges stiff, so
     // ω = √(k/I) is ~10⁴ rad/s and MuJoCo's explicit part (stiffness, Coriolis) is
     // unstable at any practical step: a step change of the command blows snake6 up. An
@@ -595,6 +642,18 @@ pub fn build_driven(
     // step it is nearer that than without (0.090 against 0.075).
     for j in joints.iter_mut() {
         j.armature = (j.stiffness + servo_kp) * timestep * timestep;
+    }
+    if drape {
+        // The same stiffness-proportional damping and armature as the yaw hinges.
+        for j in joints.iter_mut() {
+            let k = sect.pitch_ei / j.l;
+            j.pitch = Some(PitchHinge {
+                name: format!("{}_pitch", j.hinges[0].name),
+                stiffness: k,
+                damping: tau * k,
+                armature: k * timestep * timestep,
+            });
+        }
     }
 
     // Arm cables (layout: model::cable::layout_angle, shared with the statics and the
@@ -689,11 +748,19 @@ pub fn build_driven(
             ));
         }
     }
+    let paths = match (d.export.actuators, drive) {
+        (Actuators::AirPaths, Some(drive)) => path_tendons(&motion, drive, &joints, &pieces, servo_kp),
+        _ => Vec::new(),
+    };
+    if !paths.is_empty() && three_d {
+        limitations.push("the MJCF's air paths bend each two-hinge joint by moments linear in the pressures: the hinges reach the bend to first order in its angle per joint (exactly at phi = 0 and 90 deg); export.actuators = \"joints\" commands the exact hinge angles".into());
+    }
     Chain {
         pieces,
         links,
         joints,
         cables,
+        paths,
         root,
         k,
         k_auto,
@@ -706,6 +773,8 @@ pub fn build_driven(
         mu_axial,
         mu_lateral,
         timestep,
+        contact_timeconst,
+        drape,
         total_mass,
         length,
         limitations,
@@ -769,7 +838,8 @@ pub fn floor_friction(d: &Design) -> (f64, f64, Vec<String>) {
     }
     if matches!(d.body, Body::Planar(_)) {
         notes.push("MuJoCo's elliptic friction cone applies the law of maximum dissipation, not eq 4.7 as written: compare it with the serpentine model under simulation.friction_law = \"max-dissipation\"".into());
-        notes.push("MuJoCo's soft contacts make the crawling speed depend on the contact time constant (solref) and the time step (snake6, lag: 0.062 m/s at the 1 ms step, 0.068 at 0.2 ms, 0.052 with solref 5 ms instead of 20 ms; lead: 0.090 m/s, although the serpentine model mirrors lag exactly); the direction of travel does not".into());
+        notes.push("the MJCF's contacts are stiff (solref 2 ms, at least twice the step) and a pitch hinge with the section's own E*I_y/l beside each yaw hinge (*_pitch) lets the body rest on the floor as its weight, not the contacts' regularisation, dictates; so the speed no longer depends on solref or on where the kinematic tree is rooted, and lag and lead agree".into());
+        notes.push("MuJoCo against the serpentine model under max dissipation on MuJoCo's floor (snake6, converged): within 9 % for RA and CA skins, lag and lead (docs/mujoco.md)".into());
     }
     notes.push(
         "URDF has no anisotropic friction: PyBullet needs changeDynamics(anisotropicFriction) at run time".into(),
@@ -786,6 +856,9 @@ struct Section {
     jyy: f64,
     jzz: f64,
     radius: f64,
+    /// E·I about the section's y axis (out of a planar body's plane), N·m²; 0 when
+    /// the chain does not drape.
+    pitch_ei: f64,
 }
 
 impl Section {
@@ -796,6 +869,7 @@ impl Section {
             jyy: density * area * r * r / 4.0,
             jzz: density * area * r * r / 4.0,
             radius: r,
+            pitch_ei: 0.0,
         }
     }
 }
@@ -833,11 +907,12 @@ fn planar(
         None => density * area,
     };
     let scale = rho_l / area.max(1e-12);
-    let sect = Section { mass_per_len: rho_l, jyy: scale * iz, jzz: scale * iy, radius: 0.5 * w.min(h) };
     let e = d.material.youngs_modulus.unwrap_or_else(|| {
         lim.push(format!("material.youngs_modulus is not given: joint stiffness assumes E = {DEFAULT_E} Pa"));
         DEFAULT_E
     });
+    let sect =
+        Section { mass_per_len: rho_l, jyy: scale * iz, jzz: scale * iy, radius: 0.5 * w.min(h), pitch_ei: e * iy };
     let ei = e * iz;
     let sign = d.waveform.phase.sign();
     let motion = match (d.waveform.kind, airpaths, drive) {
@@ -924,6 +999,61 @@ fn bends_at(m: &Motion, t: f64, reverse: bool) -> Vec<Bend> {
     }
 }
 
+/// Hinge angle of a small bend α towards direction φ (from local +y towards +z) on a
+/// hinge about `axis` (±y or ±z): a rotation q about z turns x towards +y, about y
+/// towards −z. Exact for the planar yaw hinge; for the spiral's two hinges it is
+/// [`hinge_angles`] to first order in α.
+fn linear_hinge(axis: [f64; 3], alpha: f64, dir: f64) -> f64 {
+    alpha * (axis[2] * dir.cos() - axis[1] * dir.sin())
+}
+
+/// The air paths as tendons (see [`PathTendon`]): each path's hinge angle per pascal
+/// from the drive the chain plays, and the moment that holds it.
+fn path_tendons(motion: &Motion, drive: &Drive, joints: &[Joint], pieces: &[Piece], servo_kp: f64) -> Vec<PathTendon> {
+    let gains: Vec<Vec<f64>> = match (motion, drive) {
+        (Motion::Pressure { map, k_b, seg_len, segs, .. }, Drive::Planar(p)) => (1..=p.paths)
+            .map(|k| {
+                joints
+                    .iter()
+                    .flat_map(|j| {
+                        let (m, s) = (j.group / segs, j.group % segs);
+                        // Δp per pascal on path k (left − right, eq 4.6), as bends_at reads it.
+                        let unit = delta_p(&map.layout, &map.modules[m].chamber_paths, s, |q| (q == k) as u8 as f64);
+                        let b = planar_bend(k_b * unit * seg_len);
+                        let alpha = b.angle * j.l / arc_length(pieces, j.group);
+                        j.hinges.iter().map(move |h| linear_hinge(h.axis, alpha, b.dir)).collect::<Vec<_>>()
+                    })
+                    .collect()
+            })
+            .collect(),
+        (Motion::Spiral { .. }, Drive::Spiral(a)) => (0..3)
+            .map(|i| {
+                // Chamber i's moment g per pascal points at φ_i (eq 5.2-5.3, 5.7) and
+                // bends a joint of length l by g·l/EI (eq 5.6).
+                let dir = super::allocation::chamber_orientation(i);
+                joints
+                    .iter()
+                    .flat_map(|j| {
+                        let alpha = a.moment_per_pa * j.l / a.ei;
+                        j.hinges.iter().map(move |h| linear_hinge(h.axis, alpha, dir)).collect::<Vec<_>>()
+                    })
+                    .collect()
+            })
+            .collect(),
+        _ => return Vec::new(),
+    };
+    let stiff: Vec<f64> = joints.iter().flat_map(|j| j.hinges.iter().map(move |_| j.stiffness + servo_kp)).collect();
+    gains
+        .into_iter()
+        .enumerate()
+        .map(|(i, gain)| PathTendon {
+            name: format!("path{}", i + 1),
+            moment: gain.iter().zip(&stiff).map(|(g, k)| g * k).collect(),
+            gain,
+        })
+        .collect()
+}
+
 /// A planar bend of signed angle κ·L: positive (left chamber pressurized) bends the
 /// body towards its right side, −y.
 fn planar_bend(angle: f64) -> Bend {
@@ -996,7 +1126,18 @@ fn assemble(pieces: &[Piece], k: usize, three_d: bool, sect: &Section, ei: f64) 
                     ],
                 )
             };
-            Joint { link: i + 1, group, kind, hinges, l, stiffness: ei / l, damping: 0.0, armature: 0.0, range: 0.0 }
+            Joint {
+                link: i + 1,
+                group,
+                kind,
+                hinges,
+                l,
+                stiffness: ei / l,
+                damping: 0.0,
+                armature: 0.0,
+                range: 0.0,
+                pitch: None,
+            }
         })
         .collect();
     (links, joints)
