@@ -65,6 +65,41 @@ fn rows_do_not_depend_on_threads_or_validation_path() {
     assert_eq!(fast, full);
 }
 
+/// The fast path keeps each check's verdict while the fields it reads stay put, and
+/// takes the encapsulating radius from per-value tables: over a grid where the pipe
+/// check (radius, outermost), the drive limit (bend × EI) and the radius kernel all
+/// change, for both handednesses, its rows are exactly the re-validated ones.
+#[test]
+fn kept_verdicts_and_radius_tables_give_the_re_validated_rows() {
+    let d = scratch("sweep-kept-verdicts");
+    for hand in ["right", "left"] {
+        let grid = [
+            "designs/spiral6.toml",
+            "--vary",
+            "spiral.radius=20mm..30mm:5mm",
+            "--vary",
+            "waveform.bend=30deg..330deg:60deg",
+            "--vary",
+            "spiral.ei=5.5e-4N*m^2..2.2e-3N*m^2:5.5e-4N*m^2",
+            "--vary",
+            "spiral.twist=0deg..180deg:45deg",
+            "--metric",
+            "encapsulating_radius",
+            "--metric",
+            "pitch",
+            "--set",
+            &format!("spiral.handedness=\"{hand}\""),
+        ];
+        let fast = sweep(&d, &format!("{hand}-fast.csv"), &grid);
+        let full = sweep(&d, &format!("{hand}-full.csv"), &[&grid[..], &["--full-validation"]].concat());
+        assert_eq!(fast, full, "{hand}");
+        // Some points are refused (twist 0, the 30 mm body, bends over the drive limit)
+        // and some are not, or the comparison says little.
+        let rows = fast.lines().count() - 1;
+        assert!(rows > 20 && rows < 3 * 6 * 4 * 5, "{hand}: {rows} rows");
+    }
+}
+
 #[test]
 fn shards_concatenate_to_the_whole_sweep() {
     let d = scratch("sweep-shards");

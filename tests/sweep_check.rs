@@ -155,3 +155,71 @@ fn checks_marked_as_warning_only_never_refuse() {
     }
     assert!(warned > 0, "the warning cases must trigger the warning-only checks");
 }
+
+/// A sweep keeps a check's verdict while the fields it does not `read` change, so each
+/// check's `reads` must name every field its diagnostics depend on. For random pairs
+/// of fields of every example design, one that the check reads is moved first (so the
+/// check sits on both sides of its thresholds), then one it does not read: the check's
+/// diagnostics must not change. Model-stage checks run only on designs the design
+/// stage accepts, as in `check`.
+#[test]
+fn checks_depend_only_on_the_fields_they_read() {
+    use snakec_core::design::checks::{Stage, CHECKS};
+    let mut names: Vec<String> = std::fs::read_dir(common::root().join("designs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort();
+    let said = |c: &snakec_core::design::checks::Check, d: &Design| -> Vec<String> {
+        let mut out = Vec::new();
+        (c.run)(d, &mut out);
+        out.iter().map(|x| format!("{x:?}")).collect()
+    };
+    let design_stage_passes = |d: &Design| {
+        let mut out = Vec::new();
+        for c in CHECKS.iter().filter(|c| c.stage == Stage::Design && c.refuses) {
+            (c.run)(d, &mut out);
+        }
+        !snakec_core::diag::has_errors(&out)
+    };
+    let compared = std::cell::Cell::new(0);
+    for name in &names {
+        let (_, _, d) = load(name);
+        let fs: Vec<Field> = fields(&d).into_iter().filter(|f| !f.int).collect();
+        for c in CHECKS.iter().filter(|c| c.refuses) {
+            let (read, other): (Vec<&Field>, Vec<&Field>) = fs.iter().partition(|f| c.reads(&f.path));
+            if other.is_empty() {
+                continue;
+            }
+            let mut runner =
+                proptest::test_runner::TestRunner::new(ProptestConfig { cases: 24, ..ProptestConfig::default() });
+            let strategy = (0..read.len().max(1), scales(), 0..other.len(), scales());
+            runner
+                .run(&strategy, |(i, k, j, m)| {
+                    let mut a = d.clone();
+                    if let Some(f) = read.get(i) {
+                        typed::setter(&f.path).unwrap()(&mut a, f.base * k);
+                    }
+                    let mut b = a.clone();
+                    let g = other[j];
+                    typed::setter(&g.path).unwrap()(&mut b, g.base * m);
+                    if c.stage == Stage::Model && !(design_stage_passes(&a) && design_stage_passes(&b)) {
+                        return Ok(());
+                    }
+                    prop_assert_eq!(
+                        said(c, &a),
+                        said(c, &b),
+                        "{}: check `{}` changes with {}, which its `reads` leaves out",
+                        name,
+                        c.name,
+                        g.path
+                    );
+                    compared.set(compared.get() + 1);
+                    Ok(())
+                })
+                .unwrap();
+        }
+    }
+    assert!(compared.get() > 500, "{} comparisons", compared.get());
+}

@@ -149,10 +149,58 @@ pub fn axis_distance(s: &Screw, x: [f64; 3]) -> f64 {
 /// is the sweep's hot path, and tests check it against [`screw`] and eq 5.18-5.24.
 #[inline(always)]
 pub fn encapsulating_radius(theta: f64, gamma: f64, l: f64, r: f64) -> f64 {
-    // θ/2 from θ/4 by the double-angle formulas: one sin_cos fewer.
-    let (sq, cq) = (0.25 * theta).sin_cos();
-    let (st, ct) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
-    let (sg, cg) = (0.5 * gamma).sin_cos();
+    encapsulating_radius_of(&BendPart::new(theta, l), &TwistPart::new(gamma), r)
+}
+
+/// What [`encapsulating_radius_of`] needs of a bend θ and a section length l: the
+/// trigonometry of θ/2, the section's chord and its midpoint. A sweep makes one per
+/// grid value instead of one per point.
+#[derive(Clone, Copy, Debug)]
+pub struct BendPart {
+    st: f64,
+    ct: f64,
+    /// The chord of eq 5.9, (px, py, 0).
+    px: f64,
+    py: f64,
+    /// The section's midpoint, eq 5.9 at s = l/2.
+    mx: f64,
+    my: f64,
+}
+
+impl BendPart {
+    #[inline(always)]
+    pub fn new(theta: f64, l: f64) -> BendPart {
+        // θ/2 from θ/4 by the double-angle formulas: one sin_cos fewer.
+        let (sq, cq) = (0.25 * theta).sin_cos();
+        let (st, ct) = (2.0 * sq * cq, 1.0 - 2.0 * sq * sq);
+        let chord = l * half_sinc(st, theta);
+        // Midpoint at s = l/2: chord (l/2)·2sin(θ/4)/(θ/2) along the angle θ/4.
+        let half = 0.5 * l * half_sinc(sq, 0.5 * theta);
+        BendPart { st, ct, px: chord * ct, py: chord * st, mx: half * cq, my: half * sq }
+    }
+}
+
+/// What [`encapsulating_radius_of`] needs of a signed twist γ: the trigonometry of γ/2.
+#[derive(Clone, Copy, Debug)]
+pub struct TwistPart {
+    sg: f64,
+    cg: f64,
+}
+
+impl TwistPart {
+    #[inline(always)]
+    pub fn new(gamma: f64) -> TwistPart {
+        let (sg, cg) = (0.5 * gamma).sin_cos();
+        TwistPart { sg, cg }
+    }
+}
+
+/// [`encapsulating_radius`] from its bend's and its twist's parts: the same arithmetic
+/// in the same order, so the same bits.
+#[inline(always)]
+pub fn encapsulating_radius_of(b: &BendPart, t: &TwistPart, r: f64) -> f64 {
+    let BendPart { st, ct, px, py, mx, my } = *b;
+    let TwistPart { sg, cg } = *t;
     let (mut ax, mut ay, mut az) = (ct * sg, st * sg, st * cg);
     let mut w = ct * cg;
     let sv = (ax * ax + ay * ay + az * az).sqrt();
@@ -172,15 +220,11 @@ pub fn encapsulating_radius(theta: f64, gamma: f64, l: f64, r: f64) -> f64 {
         az = -az;
     }
     let cot = w * inv;
-    let chord = l * half_sinc(st, theta);
-    let (px, py) = (chord * ct, chord * st);
     let d = ax * px + ay * py;
     let (qx, qy, qz) = (px - d * ax, py - d * ay, -d * az);
     let (cx, cy, cz) = (ay * qz - az * qy, az * qx - ax * qz, ax * qy - ay * qx);
     let (ox, oy, oz) = (0.5 * (qx + cot * cx), 0.5 * (qy + cot * cy), 0.5 * (qz + cot * cz));
-    // Midpoint of eq 5.9 at s = l/2: chord (l/2)·2sin(θ/4)/(θ/2) along the angle θ/4.
-    let half = 0.5 * l * half_sinc(sq, 0.5 * theta);
-    let (ex, ey, ez) = (half * cq - ox, half * sq - oy, -oz);
+    let (ex, ey, ez) = (mx - ox, my - oy, -oz);
     let t = ex * ax + ey * ay + ez * az;
     let (fx, fy, fz) = (ex - t * ax, ey - t * ay, ez - t * az);
     (fx * fx + fy * fy + fz * fz).sqrt() + r

@@ -43,6 +43,15 @@ impl Axis {
         self.start + self.step * i as f64
     }
 
+    /// The field's SI unit (`rad`, `m`, ...), the unit of its column; `1` for plain
+    /// and whole numbers.
+    pub fn si_unit(&self) -> String {
+        match self.kind {
+            FieldKind::Qty(dim, _) => dim.si_unit(),
+            FieldKind::Num(_) | FieldKind::Int => "1".to_string(),
+        }
+    }
+
     /// The unit the user wrote the range's start in, and its size in SI units (e.g.
     /// `("deg", 0.01745…)`), for plots in the user's units; `None` for plain numbers.
     pub fn display_unit(&self) -> Option<(String, f64)> {
@@ -444,6 +453,81 @@ pub struct Plan {
     /// The CSV text of every grid value, per axis (small axes only): a row then copies
     /// its varied columns instead of formatting them again.
     labels: Vec<Option<Vec<String>>>,
+    /// The checks that can refuse a point, each with the axes it reads, the design
+    /// stage's first.
+    gates: Vec<Gate>,
+    /// Every axis some gate reads: while none of them moves, the verdict stands.
+    gated_axes: u64,
+    /// The encapsulating radius from per-value tables, when bend or twist is varied.
+    radius: Option<RadiusKernel>,
+}
+
+/// A check that can refuse a point, and the bit mask of the axes its verdict reads
+/// ([`axis_bit`]): the fast path re-runs it only when one of those axes moves.
+#[derive(Clone, Copy)]
+struct Gate {
+    check: &'static design::checks::Check,
+    axes: u64,
+}
+
+/// The bit of axis `k` in a [`Gate`]'s mask; axes past 63 share the last bit, which
+/// only re-runs a check more often than needed.
+#[inline]
+fn axis_bit(k: usize) -> u64 {
+    1 << k.min(63)
+}
+
+/// [`spiral::encapsulating_radius`] with the parts of each bend and twist value made
+/// once per grid value (their `sin_cos` and the bend's chord and midpoint): the same
+/// arithmetic on the same inputs as [`compute`], so the same bits, at a fraction of the
+/// time per point.
+struct RadiusKernel {
+    /// The bend axis and the part of each of its values (at the design's section length).
+    bend: Option<(usize, Vec<spiral::BendPart>)>,
+    /// The twist axis and the part of each of its signed values.
+    twist: Option<(usize, Vec<spiral::TwistPart>)>,
+}
+
+impl RadiusKernel {
+    /// Largest axis that gets a table.
+    const MAX_VALUES: usize = 1 << 20;
+
+    fn new(base: &Design, axes: &[Axis]) -> Option<RadiusKernel> {
+        let Body::Spiral(s) = &base.body else { return None };
+        let axis = |path: &str| {
+            axes.iter().position(|a| {
+                a.path == path && a.count <= Self::MAX_VALUES && matches!(a.setter, Some(Setter::Field(_)))
+            })
+        };
+        // A bend's part holds the section length, so a varied length makes it per point.
+        let l = s.section_length;
+        let bend = axis("waveform.bend").filter(|_| axis("spiral.section_length").is_none()).map(|k| {
+            let a = &axes[k];
+            (k, (0..a.count).map(|i| spiral::BendPart::new(a.value(i), l)).collect())
+        });
+        // The sign that `signed_twist` gives the twist.
+        let left = spiral::signed_twist(s) < 0.0;
+        let twist = axis("spiral.twist").map(|k| {
+            let a = &axes[k];
+            (k, (0..a.count).map(|i| spiral::TwistPart::new(if left { -a.value(i) } else { a.value(i) })).collect())
+        });
+        (bend.is_some() || twist.is_some()).then_some(RadiusKernel { bend, twist })
+    }
+
+    /// The radius at a point whose varied fields are set in `d`, with grid indices `idx`.
+    #[inline(always)]
+    fn at(&self, d: &Design, idx: &[usize]) -> Option<f64> {
+        let Body::Spiral(s) = &d.body else { return None };
+        let b = match &self.bend {
+            Some((k, t)) => t[idx[*k]],
+            None => spiral::BendPart::new(d.waveform.bend.unwrap_or(0.0), s.section_length),
+        };
+        let t = match &self.twist {
+            Some((k, t)) => t[idx[*k]],
+            None => spiral::TwistPart::new(spiral::signed_twist(s)),
+        };
+        Some(spiral::encapsulating_radius_of(&b, &t, s.radius))
+    }
 }
 
 /// Counters over the evaluated points.
@@ -485,7 +569,19 @@ impl Plan {
             .iter()
             .map(|a| (a.count <= 1 << 20).then(|| (0..a.count).map(|i| buf.format(a.value(i)).to_string()).collect()))
             .collect();
-        Plan { base, axes, metrics, sources, file, overrides, fast, labels }
+        let mut gates: Vec<Gate> = design::checks::CHECKS
+            .iter()
+            .filter(|c| c.refuses)
+            .map(|check| {
+                let axes = axes.iter().enumerate().filter(|(_, a)| check.reads(&a.path)).fold(0, |m, (k, _)| m | axis_bit(k));
+                Gate { check, axes }
+            })
+            .collect();
+        // A stable sort keeps the registry's order within each stage.
+        gates.sort_by_key(|g| g.check.stage == design::checks::Stage::Model);
+        let gated_axes = gates.iter().fold(0, |m, g| m | g.axes);
+        let radius = if metrics.contains(&Metric::EncapsulatingRadius) { RadiusKernel::new(&base, &axes) } else { None };
+        Plan { base, axes, metrics, sources, file, overrides, fast, labels, gates, gated_axes, radius }
     }
 
     /// Sends every point through the design reader, as `--set` does; for checking the
@@ -585,16 +681,7 @@ impl Plan {
                     return None;
                 }
                 let mut t = Table::empty(width);
-                let na = self.axes.len();
-                t.stats = self.evaluate(r, &mut t.first_error, |b, n| {
-                    for r in (0..n).filter(|&r| b.valid[r]) {
-                        let vals = b.vals[r * na..(r + 1) * na].iter();
-                        let metrics = b.metrics[r * (width - na)..(r + 1) * (width - na)].iter();
-                        for (col, &v) in t.columns.iter_mut().zip(vals.chain(metrics)) {
-                            col.push(v);
-                        }
-                    }
-                });
+                self.table_into(r, &mut t, None);
                 Some(t)
             })
             .collect();
@@ -612,6 +699,35 @@ impl Plan {
             }
         }
         Some(table)
+    }
+
+    /// Evaluates rows `range` into `t`'s columns (emptied first), as [`Self::table`]
+    /// does but on this thread, with every point's grid and metric values appended to
+    /// `sink` when given, as [`Self::rows`] does.
+    fn table_into(&self, range: std::ops::Range<u64>, t: &mut Table, mut sink: Option<&mut Vec<f64>>) {
+        let (na, nm) = (self.axes.len(), self.metrics.len());
+        for c in t.columns.iter_mut() {
+            c.clear();
+            c.reserve((range.end - range.start) as usize);
+        }
+        t.first_error = None;
+        t.stats = self.evaluate(range, &mut t.first_error, |b, n| {
+            let (vals, metrics) = t.columns.split_at_mut(na);
+            for r in (0..n).filter(|&r| b.valid[r]) {
+                for (col, &v) in vals.iter_mut().zip(&b.vals[r * na..(r + 1) * na]) {
+                    col.push(v);
+                }
+                for (col, &v) in metrics.iter_mut().zip(&b.metrics[r * nm..(r + 1) * nm]) {
+                    col.push(v);
+                }
+            }
+            if let Some(s) = sink.as_deref_mut() {
+                for r in 0..n {
+                    s.extend_from_slice(&b.vals[r * na..(r + 1) * na]);
+                    s.extend_from_slice(&b.metrics[r * nm..(r + 1) * nm]);
+                }
+            }
+        });
     }
 
     /// The base design's own value of a varied field (SI), where the design gives it as
@@ -648,6 +764,11 @@ impl Plan {
             valid: [false; BLOCK],
         };
         let mut diags = Vec::new();
+        // Each gate's last verdict (true: refused), until an axis it reads moves, and
+        // theirs together.
+        let mut verdicts = Verdicts { each: vec![None; self.gates.len()], all: None };
+        // The axes that moved since the previous point; all of them at the first.
+        let mut moved = !0u64;
         // An odometer over the grid indices: the last axis turns fastest.
         self.coords(range.start, &mut idx);
         for (k, a) in self.axes.iter().enumerate() {
@@ -658,7 +779,9 @@ impl Plan {
             let n = ((range.end - row) as usize).min(BLOCK);
             for r in 0..n {
                 if row + r as u64 > range.start {
+                    moved = 0;
                     for k in (0..na).rev() {
+                        moved |= axis_bit(k);
                         idx[k] += 1;
                         if idx[k] < self.axes[k].count {
                             vals[k] = self.axes[k].value(idx[k]);
@@ -671,8 +794,11 @@ impl Plan {
                 b.idx[r * na..(r + 1) * na].copy_from_slice(&idx);
                 b.vals[r * na..(r + 1) * na].copy_from_slice(&vals);
                 let valid = if self.fast {
-                    diags.clear();
-                    self.point_fast(&mut design, &vals, &mut diags)
+                    let valid = self.point_fast(&mut design, &vals, moved, &mut verdicts, &mut diags);
+                    if !valid && first_error.is_none() {
+                        diags = self.refusal(&design, &vals);
+                    }
+                    valid
                 } else {
                     match self.point_slow(&vals) {
                         Ok(d) => {
@@ -690,7 +816,11 @@ impl Plan {
                 if valid {
                     let mut missing = false;
                     for (slot, &m) in ms.iter_mut().zip(&self.metrics) {
-                        *slot = compute(m, &design).unwrap_or(f64::NAN);
+                        let v = match (&self.radius, m) {
+                            (Some(k), Metric::EncapsulatingRadius) if self.fast => k.at(&design, &idx),
+                            _ => compute(m, &design),
+                        };
+                        *slot = v.unwrap_or(f64::NAN);
                         missing |= !slot.is_finite();
                     }
                     stats.no_value += missing as u64;
@@ -709,10 +839,55 @@ impl Plan {
         stats
     }
 
-    /// Sets the values into the typed design and validates it as `--set` would: the
-    /// field's range, then the semantic checks.
+    /// Sets the values into the typed design and says whether `--set` would accept it:
+    /// the fields' ranges, then the checks that can refuse, in their stages. A check's
+    /// verdict is kept until an axis it reads moves (`moved`, a mask of axis bits), so
+    /// only the checks of the moving fields run; `scratch` holds their diagnostics.
     #[inline]
-    fn point_fast(&self, d: &mut Design, vals: &[f64], diags: &mut Vec<Diagnostic>) -> bool {
+    fn point_fast(
+        &self,
+        d: &mut Design,
+        vals: &[f64],
+        moved: u64,
+        verdicts: &mut Verdicts,
+        scratch: &mut Vec<Diagnostic>,
+    ) -> bool {
+        if moved & self.gated_axes != 0 {
+            verdicts.all = None;
+            for (g, v) in self.gates.iter().zip(verdicts.each.iter_mut()) {
+                if g.axes & moved != 0 {
+                    *v = None;
+                }
+            }
+        }
+        if !self.set_values(d, vals) {
+            return false;
+        }
+        if let Some(ok) = verdicts.all {
+            return ok;
+        }
+        // In stage order, stopping at the first refusal: the model stage then runs only
+        // where the design stage refuses nothing, as in `check`.
+        let mut ok = true;
+        for (g, v) in self.gates.iter().zip(verdicts.each.iter_mut()) {
+            let refused = *v.get_or_insert_with(|| {
+                scratch.clear();
+                (g.check.run)(d, scratch);
+                crate::diag::has_errors(scratch)
+            });
+            if refused {
+                ok = false;
+                break;
+            }
+        }
+        verdicts.all = Some(ok);
+        ok
+    }
+
+    /// Sets the values into the typed design; false when one is out of its field's range
+    /// (or cannot be set).
+    #[inline]
+    fn set_values(&self, d: &mut Design, vals: &[f64]) -> bool {
         let mut ok = true;
         for (a, &v) in self.axes.iter().zip(vals) {
             let in_range = match a.kind {
@@ -732,29 +907,35 @@ impl Plan {
             };
             ok &= set;
         }
-        if !ok {
-            // Say which value, the way the reader would.
-            for (a, &v) in self.axes.iter().zip(vals) {
-                let (r, dim) = match a.kind {
-                    FieldKind::Num(r) => (r, Dim::NONE),
-                    FieldKind::Qty(d, r) => (r, d),
-                    FieldKind::Int => continue,
-                };
-                if !r.contains(v) {
-                    let span = a.span.clone().unwrap_or_else(|| self.base.span(&a.path));
-                    diags.push(crate::design::read::out_of_range(&a.path, &span, v, &r, dim));
-                }
+        ok
+    }
+
+    /// Why `--set` refuses a point the fast path refused (its values are set in `d`): the
+    /// reader's range errors, or else every refusing check's diagnostics, as `check` runs them.
+    #[cold]
+    fn refusal(&self, d: &Design, vals: &[f64]) -> Vec<Diagnostic> {
+        let mut diags = Vec::new();
+        for (a, &v) in self.axes.iter().zip(vals) {
+            let (r, dim) = match a.kind {
+                FieldKind::Num(r) => (r, Dim::NONE),
+                FieldKind::Qty(d, r) => (r, d),
+                FieldKind::Int => continue,
+            };
+            if !r.contains(v) {
+                let span = a.span.clone().unwrap_or_else(|| self.base.span(&a.path));
+                diags.push(crate::design::read::out_of_range(&a.path, &span, v, &r, dim));
             }
-            if diags.is_empty() {
-                diags.push(Diagnostic::error(
-                    crate::diag::Code::OutOfRange,
-                    "a varied field cannot be set on this design",
-                ));
-            }
-            return false;
         }
-        design::checks::run_refusing(d, diags);
-        !crate::diag::has_errors(diags)
+        if !diags.is_empty() {
+            return diags;
+        }
+        let mut probe = d.clone();
+        if !self.set_values(&mut probe, vals) {
+            diags.push(Diagnostic::error(crate::diag::Code::OutOfRange, "a varied field cannot be set on this design"));
+            return diags;
+        }
+        design::checks::run_refusing(d, &mut diags);
+        diags
     }
 
     /// Full re-validation through `--set` overrides.
@@ -773,7 +954,8 @@ impl Plan {
 
     /// Runs rows `range` in parallel chunks, in row order, calling `write` with each
     /// batch of CSV text and `progress` with the rows done. While one batch is written,
-    /// the next is computed.
+    /// the next is computed. With `collect`, also returns every point's grid and metric
+    /// values, row-major (for plots).
     pub fn run(
         &self,
         range: std::ops::Range<u64>,
@@ -781,40 +963,84 @@ impl Plan {
         write: &mut (dyn FnMut(&str) -> std::io::Result<()> + Send),
         progress: &(dyn Fn(u64) + Sync),
     ) -> std::io::Result<(Stats, Vec<f64>, Option<Vec<Diagnostic>>)> {
+        let mut out = Outcome::default();
+        self.pipeline(
+            range,
+            &|slot: &mut Slot, r| {
+                slot.sink.clear();
+                slot.error = None;
+                slot.stats = self.rows(r, &mut slot.text, collect.then_some(&mut slot.sink), &mut slot.error);
+            },
+            &mut |slot: &mut Slot| {
+                write(&slot.text)?;
+                out.add(slot.stats, &slot.sink, &mut slot.error);
+                Ok(())
+            },
+            progress,
+        )?;
+        Ok((out.stats, out.data, out.first_error))
+    }
+
+    /// [`Self::run`] as columns: `write` gets each chunk's valid points as a [`Table`]
+    /// (which it may empty), in row order, while the next batch is computed. Memory
+    /// stays that of two batches whatever the range.
+    pub fn run_columns(
+        &self,
+        range: std::ops::Range<u64>,
+        collect: bool,
+        write: &mut (dyn FnMut(&mut Table) -> std::io::Result<()> + Send),
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> std::io::Result<(Stats, Vec<f64>, Option<Vec<Diagnostic>>)> {
+        let width = self.axes.len() + self.metrics.len();
+        let mut out = Outcome::default();
+        self.pipeline(
+            range,
+            &|slot: &mut ColumnSlot, r| {
+                if slot.table.columns.len() != width {
+                    slot.table = Table::empty(width);
+                }
+                slot.sink.clear();
+                self.table_into(r, &mut slot.table, collect.then_some(&mut slot.sink));
+            },
+            &mut |slot: &mut ColumnSlot| {
+                write(&mut slot.table)?;
+                out.add(slot.table.stats, &slot.sink, &mut slot.table.first_error);
+                Ok(())
+            },
+            progress,
+        )?;
+        Ok((out.stats, out.data, out.first_error))
+    }
+
+    /// The chunked, double-buffered loop of [`Self::run`] and [`Self::run_columns`]:
+    /// `fill` computes one chunk into a slot (chunks of a batch in parallel), and
+    /// `drain` hands the slots of the previous batch on, in order, meanwhile.
+    fn pipeline<S: Default + Send>(
+        &self,
+        range: std::ops::Range<u64>,
+        fill: &(dyn Fn(&mut S, std::ops::Range<u64>) + Sync),
+        drain: &mut (dyn FnMut(&mut S) -> std::io::Result<()> + Send),
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> std::io::Result<()> {
         const CHUNK: u64 = 8192;
         const BATCH: usize = 32;
         let batch_rows = CHUNK * BATCH as u64;
         let batches: Vec<std::ops::Range<u64>> =
             (range.start..range.end).step_by(batch_rows as usize).map(|s| s..(s + batch_rows).min(range.end)).collect();
-        // Text buffers are reused from batch to batch, so their pages are touched once.
-        let fresh = || -> Vec<Slot> { (0..BATCH).map(|_| Slot::default()).collect() };
-        let compute = |slots: &mut Vec<Slot>, r: &std::ops::Range<u64>| {
+        // Slots are reused from batch to batch, so their pages are touched once.
+        let fresh = || -> Vec<S> { (0..BATCH).map(|_| S::default()).collect() };
+        let compute = |slots: &mut Vec<S>, r: &std::ops::Range<u64>| {
             let used = (r.end - r.start).div_ceil(CHUNK) as usize;
             slots[..used].par_iter_mut().enumerate().for_each(|(c, slot)| {
                 let s = r.start + c as u64 * CHUNK;
                 let e = (s + CHUNK).min(r.end);
-                slot.sink.clear();
-                slot.error = None;
-                slot.stats = self.rows(s..e, &mut slot.text, collect.then_some(&mut slot.sink), &mut slot.error);
+                fill(slot, s..e);
                 progress(e - s);
             });
             used
         };
-        let mut total = Stats::default();
-        let mut data = Vec::new();
-        let mut first_error = None;
-        let mut flush = |slots: &mut Vec<Slot>, used: usize| -> std::io::Result<()> {
-            for slot in slots[..used].iter_mut() {
-                write(&slot.text)?;
-                total.points += slot.stats.points;
-                total.invalid += slot.stats.invalid;
-                total.no_value += slot.stats.no_value;
-                data.extend_from_slice(&slot.sink);
-                if first_error.is_none() {
-                    first_error = slot.error.take();
-                }
-            }
-            Ok(())
+        let mut flush = |slots: &mut Vec<S>, used: usize| -> std::io::Result<()> {
+            slots[..used].iter_mut().try_for_each(&mut *drain)
         };
         let (mut cur, mut next) = (fresh(), fresh());
         let mut used = match batches.first() {
@@ -831,8 +1057,42 @@ impl Plan {
                 flush(&mut cur, used)?;
             }
         }
-        Ok((total, data, first_error))
+        Ok(())
     }
+}
+
+/// What a run adds up over its chunks.
+#[derive(Default)]
+struct Outcome {
+    stats: Stats,
+    data: Vec<f64>,
+    first_error: Option<Vec<Diagnostic>>,
+}
+
+impl Outcome {
+    fn add(&mut self, stats: Stats, sink: &[f64], error: &mut Option<Vec<Diagnostic>>) {
+        self.stats.points += stats.points;
+        self.stats.invalid += stats.invalid;
+        self.stats.no_value += stats.no_value;
+        self.data.extend_from_slice(sink);
+        if self.first_error.is_none() {
+            self.first_error = error.take();
+        }
+    }
+}
+
+/// One chunk's columns, for [`Plan::run_columns`].
+#[derive(Default)]
+struct ColumnSlot {
+    table: Table,
+    sink: Vec<f64>,
+}
+
+/// The fast path's kept verdicts: each gate's (true: it refuses) and all of theirs
+/// (true: the checks accept the point), `None` once an axis they read moves.
+struct Verdicts {
+    each: Vec<Option<bool>>,
+    all: Option<bool>,
 }
 
 /// Points evaluated together by [`Plan::evaluate`], row-major.
@@ -847,7 +1107,7 @@ struct Block {
 }
 
 /// A sweep's valid points as columns ([`Plan::table`]).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Table {
     /// The varied fields, then the metrics, in [`Plan::columns`] order.
     pub columns: Vec<Vec<f64>>,
@@ -862,7 +1122,7 @@ impl Table {
     }
 }
 
-/// One chunk's output.
+/// One chunk's CSV, for [`Plan::run`].
 #[derive(Default)]
 struct Slot {
     text: String,

@@ -39,41 +39,86 @@ pub enum Stage {
 }
 
 /// A check: its name, its stage, whether it can refuse a design (report an error, not
-/// only warnings), and a function that appends what is wrong.
+/// only warnings), the fields its verdict can depend on, and a function that appends
+/// what is wrong.
 pub struct Check {
     pub name: &'static str,
     pub stage: Stage,
     pub refuses: bool,
+    /// Dotted-path prefixes of every field whose value can change whether this check
+    /// reports an error (`"firmware"` covers `firmware.pid.kp`, `""` every field). A sweep re-runs the
+    /// check only when a varied field under one of them changes, so the list must be
+    /// complete; `tests/sweep_check.rs` varies every other field and asks.
+    pub reads: &'static [&'static str],
     pub run: fn(&Design, &mut Vec<Diagnostic>),
 }
 
-const fn check(name: &'static str, stage: Stage, run: fn(&Design, &mut Vec<Diagnostic>)) -> Check {
-    Check { name, stage, refuses: true, run }
+impl Check {
+    /// Whether a change of the field at `path` can change this check's verdict.
+    pub fn reads(&self, path: &str) -> bool {
+        self.reads.iter().any(|p| p.is_empty() || path == *p || path.strip_prefix(p).is_some_and(|rest| rest.starts_with(['.', '['])))
+    }
 }
 
-/// A check that only warns.
-const fn warns(name: &'static str, stage: Stage, run: fn(&Design, &mut Vec<Diagnostic>)) -> Check {
-    Check { name, stage, refuses: false, run }
+const fn check(
+    name: &'static str,
+    stage: Stage,
+    reads: &'static [&'static str],
+    run: fn(&Design, &mut Vec<Diagnostic>),
+) -> Check {
+    Check { name, stage, refuses: true, reads, run }
 }
+
+/// A check that only warns; sweeps never run it, so it reads (`""`) every field.
+const fn warns(name: &'static str, stage: Stage, run: fn(&Design, &mut Vec<Diagnostic>)) -> Check {
+    Check { name, stage, refuses: false, reads: &[""], run }
+}
+
+/// The spiral fields the eq 5.28 allocation reads (not the twist or the molds).
+const ALLOCATION: &[&str] = &[
+    "waveform",
+    "firmware",
+    "material",
+    "spiral.section_length",
+    "spiral.radius",
+    "spiral.chamber_inner_radius",
+    "spiral.chamber_outer_radius",
+    "spiral.chamber_span",
+    "spiral.ei",
+    "spiral.tube_radius",
+];
 
 /// Every check, in the order their diagnostics are reported.
 pub const CHECKS: &[Check] = &[
-    check("name", Stage::Design, name::check),
-    check("layout", Stage::Design, layout::check),
-    check("routing", Stage::Design, routing::check),
-    check("channels", Stage::Design, channels::check),
-    check("pins", Stage::Design, pins::check),
-    check("sensor", Stage::Design, sensor::check),
-    check("drive_limit", Stage::Design, drive_limit::check),
-    check("geometry", Stage::Design, geometry::check),
-    check("skin", Stage::Design, skin::check),
-    check("poses", Stage::Design, poses::check),
-    check("loop_rate", Stage::Design, loop_rate::check),
+    check("name", Stage::Design, &["robot"], name::check),
+    check("layout", Stage::Design, &["planar"], layout::check),
+    check("routing", Stage::Design, &["planar"], routing::check),
+    check("channels", Stage::Design, &["firmware", "planar", "arm"], channels::check),
+    check("pins", Stage::Design, &["firmware"], pins::check),
+    check("sensor", Stage::Design, &["firmware"], sensor::check),
+    check("drive_limit", Stage::Design, ALLOCATION, drive_limit::check),
+    check(
+        "geometry",
+        Stage::Design,
+        &[
+            "planar",
+            "arm",
+            "spiral.radius",
+            "spiral.chamber_inner_radius",
+            "spiral.chamber_outer_radius",
+            "spiral.tube_radius",
+        ],
+        geometry::check,
+    ),
+    check("skin", Stage::Design, &["skin"], skin::check),
+    check("poses", Stage::Design, &["poses", "arm"], poses::check),
+    check("loop_rate", Stage::Design, &["firmware", "planar"], loop_rate::check),
     warns("printable", Stage::Design, printable::check),
-    check("traveling_wave", Stage::Model, traveling_wave::check),
-    check("pipe_fit", Stage::Model, pipe_fit::check),
+    check("traveling_wave", Stage::Model, &["planar", "waveform"], traveling_wave::check),
+    // Only whether the body passes the pipe (2r < D); the spiral's reach is a warning.
+    check("pipe_fit", Stage::Model, &["spiral.radius", "environment.pipe_diameter"], pipe_fit::check),
     warns("pipe_contact", Stage::Model, pipe_contact::check),
-    check("arm_solvable", Stage::Model, arm_solvable::check),
+    check("arm_solvable", Stage::Model, &["arm", "poses", "firmware"], arm_solvable::check),
 ];
 
 /// Runs every check: the design stage, then (when it found no error) the model stage.
