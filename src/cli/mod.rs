@@ -10,7 +10,9 @@ mod man;
 mod navigate;
 mod schema;
 mod simulate;
+mod staged;
 mod sweep;
+mod sweep_parquet;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use snakec_core::diag::{render, Diagnostic, FileId, Sources};

@@ -1,10 +1,13 @@
 //! `snakec sweep FILE --vary PATH=START..END:STEP ... [--metric NAME ...] -o OUT.csv
-//! [--plot OUT.svg] [--shard K/N] [--threads N]`: a design-space sweep as tidy CSV.
+//! [--plot OUT.svg] [--shard K/N] [--threads N]`: a design-space sweep as tidy CSV, or
+//! as Parquet when OUT ends in `.parquet` ([`super::sweep_parquet`]).
 //!
 //! The computation is [`snakec_core::model::sweep`]; this file reads the design, writes the
-//! CSV (and the plot), and shows a progress bar when stderr is a terminal.
+//! output (through a temporary sibling, [`super::staged`]) and the plot, and shows a
+//! progress bar when stderr is a terminal.
 
-use super::{load_sources, print_diagnostics, usage_error, DesignOpts, Exit};
+use super::staged::Staged;
+use super::{load_sources, print_diagnostics, sweep_parquet, usage_error, DesignOpts, Exit};
 use snakec_core::diag::{has_errors, render};
 use snakec_core::model::sweep::{self, Plan};
 use std::io::Write;
@@ -23,8 +26,9 @@ pub struct SweepArgs {
     /// A metric to report (repeatable); default: the family's main metrics
     #[arg(long = "metric", value_name = "NAME")]
     pub metric: Vec<String>,
-    /// Output CSV (default: <design file stem>-sweep.csv in the current folder)
-    #[arg(short = 'o', long = "out", value_name = "OUT.csv")]
+    /// Output CSV, or Parquet when the name ends in .parquet (default:
+    /// <design file stem>-sweep.csv in the current folder)
+    #[arg(short = 'o', long = "out", value_name = "OUT.csv|OUT.parquet")]
     pub out: Option<PathBuf>,
     /// Also write an SVG plot: lines for one varied field, a heatmap for two
     #[arg(long = "plot", value_name = "OUT.svg")]
@@ -113,17 +117,26 @@ pub fn run(a: SweepArgs) -> Exit {
         Err(e) => return usage_error(e),
     };
     let range = sweep::shard_range(total, k, n);
+    let out_path = a.out.clone().unwrap_or_else(|| {
+        let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "design".into());
+        PathBuf::from(format!("{stem}-sweep.csv"))
+    });
+    let parquet = out_path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
     // Say how big the run is before starting it, from a sample of its first rows.
     let points = range.end - range.start;
     let sample = points.min(256);
     let mut text = String::new();
-    plan.rows(range.start..range.start + sample, &mut text, None, &mut None);
-    let per_row = text.len() as f64 / sample.max(1) as f64;
-    let estimate = per_row * points as f64 + plan.header().len() as f64;
-    eprintln!("sweep: {points} points, about {} of CSV", size(estimate));
+    let stats = plan.rows(range.start..range.start + sample, &mut text, None, &mut None);
+    let (estimate, kind) = if parquet {
+        let valid = (sample - stats.invalid) as f64 / sample.max(1) as f64;
+        (valid * points as f64 * sweep_parquet::bytes_per_row(&plan), "Parquet")
+    } else {
+        (text.len() as f64 / sample.max(1) as f64 * points as f64 + plan.header().len() as f64, "CSV")
+    };
+    eprintln!("sweep: {points} points, about {} of {kind}", size(estimate));
     if points > a.max_points {
         return usage_error(format!(
-            "{points} points is more than --max-points {} (about {} of CSV); \
+            "{points} points is more than --max-points {} (about {} of {kind}); \
              help: use coarser steps or fewer --vary fields, split it with --shard K/N, or raise --max-points",
             a.max_points,
             size(estimate)
@@ -134,25 +147,36 @@ pub fn run(a: SweepArgs) -> Exit {
         Err(e) => return usage_error(format!("cannot start worker threads: {e}")),
     };
     let bar = super::progress_bar(range.end - range.start, "points");
-    let out_path = a.out.clone().unwrap_or_else(|| {
-        let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "design".into());
-        PathBuf::from(format!("{stem}-sweep.csv"))
-    });
-    let f = match std::fs::File::create(&out_path) {
-        Ok(f) => f,
+    let (staged, f) = match Staged::create(&out_path) {
+        Ok(x) => x,
         Err(e) => return usage_error(format!("cannot write {}: {e}", out_path.display())),
     };
-    // Chunks arrive as large strings; a small buffer lets them go straight to the file.
+    // Chunks arrive as large strings or columns; a small buffer lets them go straight
+    // to the file.
     let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
     let started = std::time::Instant::now();
+    let collect = a.plot.is_some();
+    let progress = |d| bar.inc(d);
     let result = pool.install(|| {
-        if k == 1 {
-            w.write_all(plan.header().as_bytes())?;
+        if parquet {
+            let mut out = sweep_parquet::ParquetOut::new(&mut w, &plan, (k, n))?;
+            let r = plan.run_columns(range.clone(), collect, &mut |t| out.write(t), &progress)?;
+            out.finish()?;
+            Ok(r)
+        } else {
+            if k == 1 {
+                w.write_all(plan.header().as_bytes())?;
+            }
+            plan.run(range.clone(), collect, &mut |text| w.write_all(text.as_bytes()), &progress)
         }
-        plan.run(range.clone(), a.plot.is_some(), &mut |text| w.write_all(text.as_bytes()), &|d| bar.inc(d))
     });
     bar.finish_and_clear();
-    let (stats, data, first_error) = match result.and_then(|r| w.flush().map(|_| r)) {
+    let done = result.and_then(|r| {
+        drop(w.into_inner().map_err(|e| e.into_error())?);
+        staged.commit()?;
+        Ok(r)
+    });
+    let (stats, data, first_error) = match done {
         Ok(r) => r,
         Err(e) => return usage_error(format!("cannot write {}: {e}", out_path.display())),
     };

@@ -48,6 +48,16 @@ pub fn validator_python() -> Option<PathBuf> {
     have("validator venv", Command::new(&p).args(["-c", "import mujoco, pybullet, trimesh, manifold3d"])).then_some(p)
 }
 
+/// The validators' Python if it can import `modules` (e.g. `"pyarrow, polars"`); see
+/// [`have`] for what happens when it cannot.
+pub fn python_with(modules: &str) -> Option<PathBuf> {
+    let p = std::env::var("SNAKEC_VALIDATOR_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| root().join(".venv-validators/bin/python"));
+    have(&format!("validator venv with {modules}"), Command::new(&p).args(["-c", &format!("import {modules}")]))
+        .then_some(p)
+}
+
 /// A fresh scratch folder under target/, removed at the start of each use.
 pub fn scratch(name: &str) -> PathBuf {
     let d = root().join("target").join("test-scratch").join(name);
