@@ -195,7 +195,8 @@ fn checks_depend_only_on_the_fields_they_read() {
             // The model stage's checks solve models (the arm's tracks its trajectory):
             // fewer cases there.
             let cases = if c.stage == Stage::Model { 4 } else { 16 };
-            let mut runner = proptest::test_runner::TestRunner::new(ProptestConfig { cases, ..ProptestConfig::default() });
+            let mut runner =
+                proptest::test_runner::TestRunner::new(ProptestConfig { cases, ..ProptestConfig::default() });
             let strategy = (0..read.len().max(1), scales(), 0..other.len(), scales());
             runner
                 .run(&strategy, |(i, k, j, m)| {

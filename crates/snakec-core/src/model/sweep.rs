@@ -573,14 +573,16 @@ impl Plan {
             .iter()
             .filter(|c| c.refuses)
             .map(|check| {
-                let axes = axes.iter().enumerate().filter(|(_, a)| check.reads(&a.path)).fold(0, |m, (k, _)| m | axis_bit(k));
+                let axes =
+                    axes.iter().enumerate().filter(|(_, a)| check.reads(&a.path)).fold(0, |m, (k, _)| m | axis_bit(k));
                 Gate { check, axes }
             })
             .collect();
         // A stable sort keeps the registry's order within each stage.
         gates.sort_by_key(|g| g.check.stage == design::checks::Stage::Model);
         let gated_axes = gates.iter().fold(0, |m, g| m | g.axes);
-        let radius = if metrics.contains(&Metric::EncapsulatingRadius) { RadiusKernel::new(&base, &axes) } else { None };
+        let radius =
+            if metrics.contains(&Metric::EncapsulatingRadius) { RadiusKernel::new(&base, &axes) } else { None };
         Plan { base, axes, metrics, sources, file, overrides, fast, labels, gates, gated_axes, radius }
     }
 

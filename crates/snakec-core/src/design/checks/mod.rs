@@ -56,7 +56,9 @@ pub struct Check {
 impl Check {
     /// Whether a change of the field at `path` can change this check's verdict.
     pub fn reads(&self, path: &str) -> bool {
-        self.reads.iter().any(|p| p.is_empty() || path == *p || path.strip_prefix(p).is_some_and(|rest| rest.starts_with(['.', '['])))
+        self.reads.iter().any(|p| {
+            p.is_empty() || path == *p || path.strip_prefix(p).is_some_and(|rest| rest.starts_with(['.', '[']))
+        })
     }
 }
 
