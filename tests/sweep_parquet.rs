@@ -74,13 +74,8 @@ fn same_rows(py: &Path, csv: &Path, parquet: &[PathBuf]) -> Value {
     v
 }
 
-const GRID: [&str; 5] = [
-    "designs/spiral6.toml",
-    "--vary",
-    "waveform.bend=0deg..150deg:7deg",
-    "--vary",
-    "spiral.twist=20deg..180deg:13deg",
-];
+const GRID: [&str; 5] =
+    ["designs/spiral6.toml", "--vary", "waveform.bend=0deg..150deg:7deg", "--vary", "spiral.twist=20deg..180deg:13deg"];
 
 #[test]
 fn parquet_has_the_csv_rows_typed_and_with_units() {
@@ -92,10 +87,7 @@ fn parquet_has_the_csv_rows_typed_and_with_units() {
     let v = same_rows(&py, &csv, &[pq]);
     let fields = v["fields"].as_array().unwrap();
     let names: Vec<&str> = fields.iter().map(|f| f["name"].as_str().unwrap()).collect();
-    assert_eq!(
-        names,
-        ["waveform.bend", "spiral.twist", "encapsulating_radius", "pitch", "pipe_speed"]
-    );
+    assert_eq!(names, ["waveform.bend", "spiral.twist", "encapsulating_radius", "pitch", "pipe_speed"]);
     let units: Vec<&str> = fields.iter().map(|f| f["metadata"]["unit"].as_str().unwrap()).collect();
     assert_eq!(units, ["rad", "rad", "m", "m", "m/s"]);
     for (i, f) in fields.iter().enumerate() {
@@ -191,7 +183,8 @@ fn an_unwritable_output_fails_cleanly() {
         assert!(err.contains("error: cannot write"), "{out}: {err}");
     }
     // The folders are untouched, and no temporary file is left beside them.
-    let left: Vec<String> = std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
+    let left: Vec<String> =
+        std::fs::read_dir(&d).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
     let mut left = left;
     left.sort();
     assert_eq!(left, ["file", "folder.csv", "folder.parquet"]);
