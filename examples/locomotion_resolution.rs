@@ -37,12 +37,28 @@ fn main() {
         ("CA", &["skin.arrangement=\"CA\""]),
         ("10 modules", &["planar.modules=10"]),
         ("15 psi, T = 2 s", &["waveform.amplitude=\"15 psi\"", "waveform.period=\"2 s\""]),
-        ("CA, 29 psi, 0.6 s", &["skin.arrangement=\"CA\"", "waveform.amplitude=\"29 psi\"", "waveform.period=\"0.6 s\""]),
+        (
+            "CA, 29 psi, 0.6 s",
+            &["skin.arrangement=\"CA\"", "waveform.amplitude=\"29 psi\"", "waveform.period=\"0.6 s\""],
+        ),
         (
             "sin 138 kPa, left 15 kPa",
-            &["waveform.kind=\"sinusoidal\"", "waveform.amplitude=\"138 kPa\"", "waveform.steer=\"left\"", "waveform.bias=\"15 kPa\""],
+            &[
+                "waveform.kind=\"sinusoidal\"",
+                "waveform.amplitude=\"138 kPa\"",
+                "waveform.steer=\"left\"",
+                "waveform.bias=\"15 kPa\"",
+            ],
         ),
-        ("sin 100 kPa, right 30 kPa", &["waveform.kind=\"sinusoidal\"", "waveform.amplitude=\"100 kPa\"", "waveform.steer=\"right\"", "waveform.bias=\"30 kPa\""]),
+        (
+            "sin 100 kPa, right 30 kPa",
+            &[
+                "waveform.kind=\"sinusoidal\"",
+                "waveform.amplitude=\"100 kPa\"",
+                "waveform.steer=\"right\"",
+                "waveform.bias=\"30 kPa\"",
+            ],
+        ),
         ("quasi-static", &["simulation.inertia=\"quasi-static\""]),
         ("max-dissipation", &["simulation.friction_law=\"max-dissipation\""]),
     ];

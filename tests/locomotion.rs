@@ -38,8 +38,14 @@ fn the_sweep_resolution_is_within_one_percent_of_the_converged_speed() {
         ("snake6.toml", &["planar.modules=10"]),
         ("snake6.toml", &["waveform.amplitude=\"15 psi\"", "waveform.period=\"2 s\""]),
         ("snake6.toml", &["skin.arrangement=\"CA\"", "waveform.amplitude=\"29 psi\"", "waveform.period=\"0.6 s\""]),
-        ("snake6.toml", &[SIN, "waveform.amplitude=\"138 kPa\"", "waveform.steer=\"left\"", "waveform.bias=\"15 kPa\""]),
-        ("snake6.toml", &[SIN, "waveform.amplitude=\"100 kPa\"", "waveform.steer=\"right\"", "waveform.bias=\"30 kPa\""]),
+        (
+            "snake6.toml",
+            &[SIN, "waveform.amplitude=\"138 kPa\"", "waveform.steer=\"left\"", "waveform.bias=\"15 kPa\""],
+        ),
+        (
+            "snake6.toml",
+            &[SIN, "waveform.amplitude=\"100 kPa\"", "waveform.steer=\"right\"", "waveform.bias=\"30 kPa\""],
+        ),
         ("snake6.toml", &["simulation.inertia=\"quasi-static\""]),
         ("snake6.toml", &["simulation.friction_law=\"max-dissipation\""]),
         ("hu2009.toml", &[]),
@@ -78,7 +84,12 @@ fn lag_and_lead_mirror_each_other() {
     let lead = gait("snake6.toml", &["waveform.phase=\"lead\""]);
     assert!((lag.speed / lead.speed - 1.0).abs() < 1e-6, "{} vs {}", lag.speed, lead.speed);
     let turned = (lag.travel_angle - lead.travel_angle).rem_euclid(std::f64::consts::TAU);
-    assert!((turned - std::f64::consts::PI).abs() < 1e-4, "travel angles {} and {}", lag.travel_angle, lead.travel_angle);
+    assert!(
+        (turned - std::f64::consts::PI).abs() < 1e-4,
+        "travel angles {} and {}",
+        lag.travel_angle,
+        lead.travel_angle
+    );
     assert!(lag.travel_angle.abs() < std::f64::consts::FRAC_PI_2, "lag goes head first: {}", lag.travel_angle);
     assert!((lag.work_per_cycle.unwrap() / lead.work_per_cycle.unwrap() - 1.0).abs() < 1e-12);
     // Without a bias the gait goes straight.
@@ -106,7 +117,13 @@ fn the_work_scales_with_the_pressure_squared_and_with_k_b() {
     assert!((double / base - 4.0).abs() < 1e-9, "x2 pressure: {}", double / base);
     assert!((stiff / base - 2.0).abs() < 1e-9, "x2 K_b: {}", stiff / base);
     // The period does not enter the work per cycle.
-    let slow = w(&[SIN, "waveform.amplitude=\"60 kPa\"", "waveform.steer=\"left\"", "waveform.bias=\"10 kPa\"", "waveform.period=\"3 s\""]);
+    let slow = w(&[
+        SIN,
+        "waveform.amplitude=\"60 kPa\"",
+        "waveform.steer=\"left\"",
+        "waveform.bias=\"10 kPa\"",
+        "waveform.period=\"3 s\"",
+    ]);
     assert!((slow / base - 1.0).abs() < 1e-9);
 }
 
@@ -115,7 +132,15 @@ fn planar_sweeps_report_the_gait_by_default() {
     let dir = scratch("locomotion-sweep");
     let out = dir.join("gait.csv");
     let o = snakec()
-        .args(["sweep", "designs/snake6.toml", "--vary", "waveform.bias=0kPa..20kPa:10kPa", "--set", "waveform.steer=\"left\"", "-o"])
+        .args([
+            "sweep",
+            "designs/snake6.toml",
+            "--vary",
+            "waveform.bias=0kPa..20kPa:10kPa",
+            "--set",
+            "waveform.steer=\"left\"",
+            "-o",
+        ])
         .arg(&out)
         .output()
         .unwrap();

@@ -162,10 +162,8 @@ fn snake6_on_mujocos_floor(sim: &Value, tag: &str) -> PathBuf {
     let text = std::fs::read_to_string(design("snake6")).unwrap();
     let (a, b) = (text.find("[skin]").unwrap(), text.find("[environment]").unwrap());
     let (along, across) = (sim["friction_along"].as_f64().unwrap(), sim["friction_across"].as_f64().unwrap());
-    let text = format!("{}{}", &text[..a], &text[b..]).replace(
-        "mu_f = 1.0\nmu_b = 1.0\nmu_t = 1.5",
-        &format!("mu_f = {along}\nmu_b = {along}\nmu_t = {across}"),
-    );
+    let text = format!("{}{}", &text[..a], &text[b..])
+        .replace("mu_f = 1.0\nmu_b = 1.0\nmu_t = 1.5", &format!("mu_f = {along}\nmu_b = {along}\nmu_t = {across}"));
     assert!(text.contains(&format!("mu_t = {across}")));
     let file = scratch(tag).join("snake6.toml");
     std::fs::write(&file, text).unwrap();
@@ -190,7 +188,8 @@ fn snake6_mujoco_speed_matches_the_max_dissipation_model() {
             let out = build_with("snake6", &tag, &[&a, &p]);
             let sim = json(&out.join("simulator.json"));
             let floor = snake6_on_mujocos_floor(&sim, &format!("{tag}-model"));
-            let model = simulate_file(&floor, &[&p, "simulation.friction_law=\"max-dissipation\""], &format!("{tag}-sim"));
+            let model =
+                simulate_file(&floor, &[&p, "simulation.friction_law=\"max-dissipation\""], &format!("{tag}-sim"));
             let mj = validator(&py, &["speed", &out.to_string_lossy()]);
             let (vm, vj) = (model["speed_m_per_s"].as_f64().unwrap(), mj["speed_m_per_s"].as_f64().unwrap());
             let (hm, hj) =
@@ -374,9 +373,11 @@ fn firmware_counts(out: &Path, name: &str) -> Vec<Vec<f64>> {
 #[test]
 fn path_controls_are_the_firmware_tables() {
     let bias = ["waveform.steer=\"left\"", "waveform.bias=\"30 kPa\""];
-    for (name, sets, tag) in
-        [("snake6", &[][..], "sim-path-controls"), ("snake6", &bias[..], "sim-path-bias"), ("spiral6", &[][..], "sim-spiral-paths")]
-    {
+    for (name, sets, tag) in [
+        ("snake6", &[][..], "sim-path-controls"),
+        ("snake6", &bias[..], "sim-path-bias"),
+        ("spiral6", &[][..], "sim-spiral-paths"),
+    ] {
         let out = build_with(name, tag, sets);
         let inst = instance(name, sets);
         let tables = inst.tables.as_ref().unwrap();
@@ -399,7 +400,12 @@ fn path_controls_are_the_firmware_tables() {
                 assert!((got - want).abs() <= 1e-6 * max, "{tag} row {i} path {}: {got} Pa, table {want} Pa", ch + 1);
                 // The firmware's table holds the unbiased sample in whole ADC counts.
                 let c = 1024.0 * (0.8 * (got - bias).max(0.0) / full_scale + 0.1);
-                assert!((c - counts[ch][i]).abs() <= 0.5 + 1e-6, "{tag} row {i} path {}: {c} counts vs {}", ch + 1, counts[ch][i]);
+                assert!(
+                    (c - counts[ch][i]).abs() <= 0.5 + 1e-6,
+                    "{tag} row {i} path {}: {c} counts vs {}",
+                    ch + 1,
+                    counts[ch][i]
+                );
             }
         }
         if sets.len() == 2 {
@@ -418,7 +424,8 @@ fn kb_dp_targets(airpaths: &Value, k: usize, row: &[f64]) -> Vec<f64> {
     let l = 0.040 / k as f64;
     let mut out = Vec::new();
     for m in airpaths["modules"].as_array().unwrap() {
-        let paths: Vec<usize> = m["chamber_paths"].as_array().unwrap().iter().map(|p| p.as_u64().unwrap() as usize).collect();
+        let paths: Vec<usize> =
+            m["chamber_paths"].as_array().unwrap().iter().map(|p| p.as_u64().unwrap() as usize).collect();
         for seg in 1..=2 {
             let dp: f64 = layout
                 .iter()
@@ -529,7 +536,8 @@ fn reversing_the_phase_reverses_the_joint_wave() {
 #[test]
 fn spiral_controls_turn_the_bending_plane_and_reverse_with_the_phase() {
     let lag = build_with("spiral6", "sim-spiral-lag", &["waveform.phase=\"lag\"", "waveform.bend=\"60 deg\"", JOINTS]);
-    let lead = build_with("spiral6", "sim-spiral-lead", &["waveform.phase=\"lead\"", "waveform.bend=\"60 deg\"", JOINTS]);
+    let lead =
+        build_with("spiral6", "sim-spiral-lead", &["waveform.phase=\"lead\"", "waveform.bend=\"60 deg\"", JOINTS]);
     let (head, a) = controls(&lag);
     let (_, b) = controls(&lead);
     let n = a.len();

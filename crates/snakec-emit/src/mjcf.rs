@@ -352,7 +352,11 @@ pub fn emit_sidecar(inst: &Instance, out: &mut Vec<Artifact>) {
         friction_across: r(c.mu_lateral),
         air_paths: (!c.paths.is_empty()).then(|| AirPathsJson {
             hinges: c.joints.iter().flat_map(|j| j.hinges.iter().map(|h| h.name.clone())).collect(),
-            rad_per_kpa: c.paths.iter().map(|p| (p.name.clone(), p.gain.iter().map(|g| r(g * 1e3)).collect())).collect(),
+            rad_per_kpa: c
+                .paths
+                .iter()
+                .map(|p| (p.name.clone(), p.gain.iter().map(|g| r(g * 1e3)).collect()))
+                .collect(),
         }),
         limitations: &c.limitations,
     };

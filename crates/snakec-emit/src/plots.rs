@@ -413,12 +413,9 @@ pub fn sweep_svg(plan: &Plan, data: &[f64]) -> String {
                     // near the bottom edge, so that it stays inside the plot.
                     let label = format!("{} design", plan.base.name);
                     let dx = if p.0 > xr.0 + 0.7 * (xr.1 - xr.0) { -10 - 8 * label.len() as i32 } else { 10 };
-                    let _ = ch.draw_series([EmptyElement::at(p)
-                        + Text::new(
-                            label,
-                            (dx, -18),
-                            ("sans-serif", 14).into_font().color(&WHITE),
-                        )]);
+                    let _ = ch
+                        .draw_series([EmptyElement::at(p)
+                            + Text::new(label, (dx, -18), ("sans-serif", 14).into_font().color(&WHITE))]);
                 }
             }
         }

@@ -6,7 +6,9 @@
 //! docs/design-language.md, so the three cannot disagree.
 
 use super::units::Dim;
-use super::{Actuators, Arrangement, Family, FrictionLaw, Handedness, Inertia, Phase, ScaleShape, Steer, Trajectory, WaveKind};
+use super::{
+    Actuators, Arrangement, Family, FrictionLaw, Handedness, Inertia, Phase, ScaleShape, Steer, Trajectory, WaveKind,
+};
 use std::f64::consts::PI;
 
 /// An interval of allowed SI values.

@@ -121,15 +121,23 @@ fn displacement(d: &Design, map: Option<&AirPathMap>, elements: usize, steps: us
 /// kinks fall on multiples of T/P, which are samples for every P that divides 720.
 const WORK_SAMPLES: usize = 720;
 
+/// One chamber of the robot, for the work integral.
+struct Chamber {
+    /// The path feeding it (0-based).
+    path: usize,
+    /// dV/dΔp = V₀·y_c·K_b, m³/Pa.
+    dv_ddp: f64,
+    /// The paths (0-based) and signs that make its segment's Δp.
+    dp: Vec<(usize, f64)>,
+}
+
 /// The supply's p·dV work per period, J, under the chamber volume model above.
 pub fn work_per_cycle(d: &Design, map: &AirPathMap) -> Option<f64> {
     let (Body::Planar(p), AirPathMap::Planar(map)) = (&d.body, map) else { return None };
     let drive = PressureDrive::planar(&d.waveform, p.paths)?;
     let g = ModuleGeometry::from_design(p);
     let cavity_height = (g.height - 2.0 * g.wall) * 1e-3;
-    // Per chamber of the robot: its path, dV/dΔp = V₀·y_c·K_b (m³/Pa), and the paths and
-    // signs that make its segment's Δp.
-    let mut chambers: Vec<(usize, f64, Vec<(usize, f64)>)> = Vec::new();
+    let mut chambers: Vec<Chamber> = Vec::new();
     for module in &map.modules {
         for (c, &(side, segment)) in g.layout.iter().enumerate() {
             let poly = g.chamber_outline(side, segment);
@@ -149,7 +157,7 @@ pub fn work_per_cycle(d: &Design, map: &AirPathMap) -> Option<f64> {
                 .filter(|(pos, _)| pos.segment == segment)
                 .map(|(pos, &k)| (k - 1, pos.side.sign()))
                 .collect();
-            chambers.push((module.chamber_paths[c] - 1, v0 * yc * p.k_b, dp));
+            chambers.push(Chamber { path: module.chamber_paths[c] - 1, dv_ddp: v0 * yc * p.k_b, dp });
         }
     }
     let n = WORK_SAMPLES;
@@ -159,11 +167,11 @@ pub fn work_per_cycle(d: &Design, map: &AirPathMap) -> Option<f64> {
     let mut work = 0.0;
     for i in 1..=n {
         let now = pressures(i as f64 * dt);
-        for (k, dv_ddp, dp) in &chambers {
+        for c in &chambers {
             // dV = −V₀·y_c·dκ with κ = −K_b·Δp, over the sample.
-            let ddp: f64 = dp.iter().map(|&(j, sign)| sign * (now[j] - before[j])).sum();
-            let pm = 0.5 * (now[*k] + before[*k]);
-            work += (pm * dv_ddp * ddp).max(0.0);
+            let ddp: f64 = c.dp.iter().map(|&(j, sign)| sign * (now[j] - before[j])).sum();
+            let pm = 0.5 * (now[c.path] + before[c.path]);
+            work += (pm * c.dv_ddp * ddp).max(0.0);
         }
         before = now;
     }
