@@ -70,8 +70,9 @@ def base(k: int, t: float, c: float) -> float:
 
 
 def base_rate(k: int, t: float, c: float) -> float:
-    h = 1e-6 * PERIOD
-    return (base(k, t + h, c) - base(k, t - h, c)) / (2 * h)
+    """d/dt of base, exactly (as the native drive computes it)."""
+    u = (t / PERIOD) % 1.0
+    return 0.5 * AMPLITUDE * math.cos(c * TAU * u + TAU * (k - 1) / PATHS) * c * TAU / PERIOD
 
 
 def wrap(a: float) -> float:

@@ -52,7 +52,7 @@ def test_check_reports_instead_of_raising():
         (lambda: snakec.sweep(DESIGNS / "spiral6.toml", vary="waveform.bend"), TypeError, "vary must be"),
         (lambda: snakec.sweep(DESIGNS / "spiral6.toml", vary={"waveform.bend": 3}), TypeError, r"vary\['waveform.bend'\]"),
         (lambda: snakec.sweep(DESIGNS / "spiral6.toml", vary={"waveform.bend": "1..2"}), ValueError, "waveform.bend"),
-        (lambda: snakec.sweep(DESIGNS / "spiral6.toml", vary={"waveform.bend": "0deg..10deg:1deg"}, metrics=["speed"]), ValueError, "unknown metric `speed`"),
+        (lambda: snakec.sweep(DESIGNS / "spiral6.toml", vary={"waveform.bend": "0deg..10deg:1deg"}, metrics=["nonsense"]), ValueError, "unknown metric `nonsense`"),
         (lambda: snakec.sweep(DESIGNS / "spiral6.toml", vary={"waveform.bend": "0deg..10deg:1deg"}, metrics=["tip_x"]), ValueError, "does not apply"),
         (lambda: snakec.sweep(DESIGNS / "spiral6.toml", vary={"waveform.bend": "0deg..10deg:1deg"}, shard=(3, 2)), ValueError, "shard"),
         (lambda: snakec.simulate(DESIGNS / "spiral6.toml", periods="3"), TypeError, "periods must be an int"),
