@@ -114,14 +114,20 @@ fn agree(name: &str) {
     assert!(rows > 0 && refused > 0, "{name}: {rows} rows, {refused} refused");
 }
 
-#[test]
-fn every_example_design_sweeps_where_check_accepts() {
+/// The file names of designs/*.toml, sorted.
+fn example_designs() -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(common::root().join("designs"))
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .filter(|n| n.ends_with(".toml"))
         .collect();
     names.sort();
+    names
+}
+
+#[test]
+fn every_example_design_sweeps_where_check_accepts() {
+    let names = example_designs();
     assert!(names.len() >= 4, "{names:?}");
     for name in &names {
         agree(name);
@@ -165,12 +171,7 @@ fn checks_marked_as_warning_only_never_refuse() {
 #[test]
 fn checks_depend_only_on_the_fields_they_read() {
     use snakec_core::design::checks::{Stage, CHECKS};
-    let mut names: Vec<String> = std::fs::read_dir(common::root().join("designs"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".toml"))
-        .collect();
-    names.sort();
+    let names = example_designs();
     let said = |c: &snakec_core::design::checks::Check, d: &Design| -> Vec<String> {
         let mut out = Vec::new();
         (c.run)(d, &mut out);
