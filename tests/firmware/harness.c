@@ -69,6 +69,7 @@
 #include <simavr/avr_uart.h>
 #include <simavr/avr_adc.h>
 #include <simavr/avr_ioport.h>
+#include <simavr/avr_extint.h>
 #include <stdint.h>
 
 #define MAXCH 16
@@ -355,6 +356,10 @@ int main(int argc, char **argv) {
     mcu_reset = avr->reset; /* after avr_init: its own power-on reset is not reported */
     avr->reset = on_reset;
 
+    /* simavr polls an INTn pin every cycle while it is low and its ISC is 00 (the reset
+     * value), interrupt enabled or not: with valve pins on INT4-7 that made the
+     * simulation ~18x slower. Level INTn is then an edge: the firmware uses none. */
+    for (int i = 0; i < EXTINT_COUNT; i++) avr_extint_set_strict_lvl_trig(avr, i, 0);
     uint32_t flags = 0; /* stop simavr echoing the UART itself */
     avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
     flags &= ~AVR_UART_FLAG_STDIO;
