@@ -34,7 +34,8 @@
  * The receive wire: every byte into UART0 (a --cmd line plus '\n', --noise, the pty)
  * goes through one queue and is raised one byte per 10 bit times at --baud, and only
  * while simavr's UART has room (its 64-entry FIFO drops bytes while full: we hold them
- * from UART_IRQ_OUT_XOFF to UART_IRQ_OUT_XON). Sources are typed whole, in the order
+ * from UART_IRQ_OUT_XOFF to UART_IRQ_OUT_XON; simavr 1.6 empties it at 11 bit times a
+ * byte, so a long stream pauses once it fills). Sources are typed whole, in the order
  * they start: a --cmd due during noise is typed after the noise. "sent" is printed
  * when a line's first byte is raised.
  *
@@ -48,9 +49,12 @@
  * to the master as well as to stdout; output nobody reads is dropped beyond ~3 KiB
  * (as a closed port loses it), so a host that opens late gets the banner of a quiet
  * board but not seconds of stale telemetry. Host bytes take the receive wire. The
- * run is paced to real time (never ahead of the wall clock by more than a plant step)
- * and still ends at --ms. */
-#define _GNU_SOURCE /* posix_openpt, cfmakeraw, ppoll */
+ * run is paced to real time (never ahead of the wall clock by more than a plant step,
+ * 0.1 ms) and still ends at --ms.
+ *
+ * simavr's per-cycle polling of low INTn pins is turned off (edge_only_extint): it
+ * cost ~6x in speed and the firmware uses no external interrupt. */
+#define _GNU_SOURCE /* posix_openpt, ptsname_r, cfmakeraw */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,7 +62,6 @@
 #include <math.h>
 #include <errno.h>
 #include <fcntl.h>
-#include <poll.h>
 #include <signal.h>
 #include <termios.h>
 #include <time.h>
@@ -249,21 +252,17 @@ static double wall_us(void) {
     return (t.tv_sec - wall0.tv_sec) * 1e6 + (t.tv_nsec - wall0.tv_nsec) / 1e3;
 }
 
-/* Sleeps while simulated time is ahead of the wall clock; host bytes wake it early. */
+/* Sleeps until the wall clock reaches simulated time (called every plant step). */
 static void pace(void) {
     static int warned;
-    double ahead = now_us() - wall_us();
+    double sim = now_us(), ahead = sim - wall_us();
     if (ahead > 0) {
-        struct timespec ts = {(time_t)(ahead / 1e6), (long)(fmod(ahead, 1e6) * 1e3)};
-        if (pty_master >= 0) {
-            struct pollfd pf = {pty_master, POLLIN, 0};
-            ppoll(&pf, 1, &ts, NULL);
-        } else {
-            nanosleep(&ts, NULL);
-        }
+        long long ns = (long long)(sim * 1e3) + wall0.tv_nsec;
+        struct timespec at = {wall0.tv_sec + (time_t)(ns / 1000000000), (long)(ns % 1000000000)};
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &at, NULL); /* a signal ends it */
     } else if (-ahead > 100e3 && !warned) {
         warned = 1;
-        printf("E %.0f warning realtime_behind lag_ms=%.0f\n", now_us(), -ahead / 1e3);
+        printf("E %.0f warning realtime_behind lag_ms=%.0f\n", sim, -ahead / 1e3);
         fprintf(stderr, "[harness] simulation is %.0f ms behind real time\n", -ahead / 1e3);
     }
 }
@@ -275,6 +274,14 @@ static void on_reset(avr_t *a) {
     if (mcu_reset) mcu_reset(a);
     resets++;
     xoff = 0; /* the UART's FIFO is emptied by the same reset */
+}
+
+/* simavr polls an INTn pin every cycle while it is low and its ISC is 00 (the reset
+ * value), interrupt enabled or not: valve pins 2 and 3 (PE4, PE5 = INT4, INT5) at low
+ * made the simulation ~6x slower. A level INTn then acts as an edge; the firmware uses
+ * none. Every reset turns the polling back on. */
+static void edge_only_extint(void) {
+    for (int i = 0; i < EXTINT_COUNT; i++) avr_extint_set_strict_lvl_trig(avr, i, 0);
 }
 
 static volatile sig_atomic_t stop_signal;
@@ -356,10 +363,7 @@ int main(int argc, char **argv) {
     mcu_reset = avr->reset; /* after avr_init: its own power-on reset is not reported */
     avr->reset = on_reset;
 
-    /* simavr polls an INTn pin every cycle while it is low and its ISC is 00 (the reset
-     * value), interrupt enabled or not: with valve pins on INT4-7 that made the
-     * simulation ~18x slower. Level INTn is then an edge: the firmware uses none. */
-    for (int i = 0; i < EXTINT_COUNT; i++) avr_extint_set_strict_lvl_trig(avr, i, 0);
+    edge_only_extint();
     uint32_t flags = 0; /* stop simavr echoing the UART itself */
     avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
     flags &= ~AVR_UART_FLAG_STDIO;
@@ -476,9 +480,17 @@ int main(int argc, char **argv) {
             next_count += 10 * 16000; /* every 10 ms */
         }
         wire_pump();
-        state = avr_run(avr);
+        /* Run up to the next thing to do here, or until a reset or XON/XOFF. */
+        avr_cycle_count_t until = next < limit ? next : limit;
+        if (nstep && next_count < until) until = next_count;
+        if (seg_n && !xoff && rx_next < (double)until) until = (avr_cycle_count_t)ceil(rx_next);
+        int was_xoff = xoff;
+        do state = avr_run(avr);
+        while (avr->cycle < until && !resets && xoff == was_xoff && !stop_signal && state != cpu_Done &&
+               state != cpu_Crashed);
         if (resets) { /* after avr_run: the watchdog sets WDRF after the core's hook */
             resets = 0;
+            edge_only_extint();
             printf("E %.0f reset mcusr=0x%02x\n", now_us(), avr->data[avr->reset_flags.wdrf.reg]);
         }
     }
