@@ -139,6 +139,11 @@ struct Firmware {
 /// Builds a design with snakec, compiles its firmware (warnings are errors in the
 /// sketch), links it against the core, and returns the ELF with the model instance.
 fn compile_design(design: &str, sets: &[&str]) -> (PathBuf, snakec_core::model::Instance) {
+    compile_design_with(design, sets, &[])
+}
+
+/// [`compile_design`] with extra compiler flags (`-DSNAKEC_TEST_HOOKS`).
+fn compile_design_with(design: &str, sets: &[&str], flags: &[&str]) -> (PathBuf, snakec_core::model::Instance) {
     let path = root().join("designs").join(format!("{design}.toml"));
     // A folder per call: tests of one design run in parallel, and each compiles its
     // objects beside its own build.
@@ -165,6 +170,7 @@ fn compile_design(design: &str, sets: &[&str]) -> (PathBuf, snakec_core::model::
     run(Command::new("avr-g++")
         .args(cflags(true))
         .args(["-Wall", "-Wextra", "-Werror", "-x", "c++"])
+        .args(flags)
         .arg(dir.join(format!("{design}.ino")))
         .arg("-o")
         .arg(&obj));
@@ -189,7 +195,12 @@ fn firmware(design: &str) -> Firmware {
 
 /// The firmware of a design with `--set` overrides.
 fn firmware_with(design: &str, sets: &[&str]) -> Firmware {
-    let (elf, inst) = compile_design(design, sets);
+    firmware_flags(design, sets, &[])
+}
+
+/// The firmware of a design with `--set` overrides and extra compiler flags.
+fn firmware_flags(design: &str, sets: &[&str], flags: &[&str]) -> Firmware {
+    let (elf, inst) = compile_design_with(design, sets, flags);
     let fw = inst.design.firmware.clone().expect("firmware section");
     let drive = inst.drive.clone().expect("pressure drive");
     Firmware {
@@ -298,6 +309,17 @@ fn simulate(fw: &Firmware, ms: f64, cmds: &[(f64, &str)], fault: Option<(f64, us
 
 /// [`simulate`] with commands as raw bytes (any but NUL), each followed by '\n'.
 fn simulate_raw(fw: &Firmware, ms: f64, cmds: &[(f64, Vec<u8>)], fault: Option<(f64, usize, u32)>) -> Run {
+    simulate_with(fw, ms, cmds, fault, &[])
+}
+
+/// [`simulate_raw`] with more harness options (`--leak`, `--supply-loss`, ...).
+fn simulate_with(
+    fw: &Firmware,
+    ms: f64,
+    cmds: &[(f64, Vec<u8>)],
+    fault: Option<(f64, usize, u32)>,
+    extra: &[&str],
+) -> Run {
     use std::os::unix::ffi::OsStringExt;
     let (duty, _, _) = symbol(&fw.elf, "g_duty").expect("g_duty symbol");
     let (busy, _, _) = symbol(&fw.elf, "g_busy_max_us").expect("g_busy_max_us symbol");
@@ -323,6 +345,7 @@ fn simulate_raw(fw: &Firmware, ms: f64, cmds: &[(f64, Vec<u8>)], fault: Option<(
     if let Some((t, ch, mv)) = fault {
         c.args(["--fault", &format!("{t}:{ch}:{mv}")]);
     }
+    c.args(extra);
     let out = run(&mut c);
     let mut r = Run::default();
     for l in out.lines() {
@@ -395,9 +418,11 @@ fn snake6_firmware_compiles_runs_and_is_safe() {
     // f at 10 ms; a 50 kPa left bias (asked mid-period, effective at the next period,
     // ramping over it; 172 + 50 kPa exceeds max_pressure, so it is clamped); backward
     // at the period after; then a sensor shorted low (0.2 V, 4 %) on channel 2.
+    // Stopped by the fault, it sends telemetry only when asked (`t`).
     let fault_ms = 2603.0;
-    let r =
-        simulate(&fw, 2760.0, &[(10.0, "f"), (600.0, "l 50"), (1100.0, "b"), (2700.0, "f")], Some((fault_ms, 2, 200)));
+    let mut cmds = vec![(10.0, "f"), (600.0, "l 50"), (1100.0, "b"), (2700.0, "f")];
+    cmds.extend((0..5).map(|k| (2710.0 + 10.0 * k as f64, "t")));
+    let r = simulate(&fw, 2760.0, &cmds, Some((fault_ms, 2, 200)));
     let t0 = r.ok_at("forward");
     let t_bias = r.ok_at("bias");
     let t_back = r.ok_at("backward");
@@ -430,14 +455,18 @@ fn snake6_firmware_compiles_runs_and_is_safe() {
     }
     assert!(checked > 100 && clamped > 0, "{checked} lines checked, {clamped} clamped");
 
-    // 2. Quarter-period phase: over the first period path k+1 lags path k by 90°.
+    // 2. Quarter-period phase: over the first period path k+1 lags path k by 90°. The
+    //    tables hold whole ADC counts, and a count (0.84 kPa) moves a path's
+    //    first-harmonic phase by up to about count/p_m (5e-3 rad here), depending on
+    //    where the 20 ms samples fall in the wave.
     let first: Vec<&(f64, Vec<f64>)> = tel.iter().filter(|(t, _)| *t >= t0 && *t < t0 + 1000.0).collect();
     assert_eq!(first.len(), 50);
     let ph: Vec<f64> =
         (0..4).map(|k| phase(&first.iter().map(|(t, v)| ((t - t0) / 1000.0, v[k])).collect::<Vec<_>>(), 1.0)).collect();
     for k in 0..3 {
         let lag = wrap(ph[k] - ph[k + 1]);
-        assert!((lag + std::f64::consts::FRAC_PI_2).abs() < 1e-3, "path {} vs {}: {:.3} rad", k + 1, k + 2, lag);
+        let err = (lag + std::f64::consts::FRAC_PI_2).abs();
+        assert!(err < one / pm, "path {} vs {}: {lag:.4} rad, {err:.4} off", k + 1, k + 2);
     }
     // The reversal (path k+1 leading) is checked sample by sample in part 1.
 
@@ -477,15 +506,15 @@ fn snake6_firmware_compiles_runs_and_is_safe() {
     eprintln!("fault latency {latency:.0} us");
     assert!((0.0..=5000.0 + 110.0).contains(&latency), "latency {latency} us");
     let (fault_line_us, line) = r.line_at("FAULT sensor 2").expect("FAULT line");
-    // The line waits for a telemetry line in flight (≤ 92 chars) and is ~85 chars
-    // itself: at 115200 baud that is ≤ 15.4 ms after the tick that saw the fault.
-    let wire_ms = (92.0 + line.len() as f64 + 2.0) * 10.0 / 115.2;
+    // The line waits for a telemetry line in flight (≤ 99 chars) and is ~85 chars
+    // itself: at 115200 baud that is ≤ 16 ms after the tick that saw the fault.
+    let wire_ms = (99.0 + line.len() as f64 + 2.0) * 10.0 / 115.2;
     eprintln!("FAULT line after {:.1} ms", (fault_line_us - fault_us) / 1000.0);
     assert!(fault_line_us - fault_us < 5000.0 + wire_ms * 1000.0, "FAULT line late: {line}");
     assert!(r.event("duty_nonzero_after_fault").is_none(), "a valve came back on");
     assert!(r.line_at("FAULT latched").is_some(), "a command after the fault was not refused");
     let after: Vec<_> = tel.iter().filter(|(t, _)| *t * 1000.0 > zero_us).collect();
-    assert!(after.len() >= 5);
+    assert_eq!(after.len(), 5, "one telemetry line per `t`, none unasked while stopped");
     for (t, v) in after {
         assert!(v[8..].iter().all(|&d| d == 0.0) && v[..4].iter().all(|&s| s == 0.0), "t={t}: {v:?}");
     }
@@ -532,7 +561,7 @@ fn is_planar_command(line: &[u8]) -> bool {
     let mut words = text.split(' ').filter(|w| !w.is_empty());
     let (Some(word), rest) = (words.next(), words.collect::<Vec<_>>()) else { return false };
     match word {
-        "f" | "forward" | "b" | "backward" | "s" | "stop" | "?" => rest.is_empty(),
+        "f" | "forward" | "b" | "backward" | "s" | "stop" | "t" | "telemetry" | "?" => rest.is_empty(),
         "l" | "left" | "r" | "right" => {
             let number = |w: &str| w.parse::<f64>().is_ok() || w.trim_end_matches("kpa").parse::<f64>().is_ok();
             match rest.as_slice() {
@@ -636,7 +665,8 @@ fn snake6_dead_man_stops_a_robot_whose_host_fell_silent() {
         return;
     }
     let fw = firmware_with("snake6", &[r#"firmware.deadman="300 ms""#]);
-    let silent = simulate(&fw, 1000.0, &[(10.0, "f")], None);
+    // After the stop, telemetry on request shows every valve off.
+    let silent = simulate(&fw, 1000.0, &[(10.0, "f"), (500.0, "t"), (900.0, "t")], None);
     let t_fwd = silent.ok_at("forward");
     let (_, line) = silent.line_at("OK stop by the dead-man").expect("the dead-man stops the robot");
     let t_stop: f64 = line.rsplit("t_ms=").next().unwrap().parse().unwrap();
@@ -645,7 +675,9 @@ fn snake6_dead_man_stops_a_robot_whose_host_fell_silent() {
     assert!(line.contains("no line for 300 ms"), "{line}");
     let tel = silent.telemetry(4);
     assert!(tel.iter().any(|(t, v)| *t < t_stop && v[8..].iter().any(|&d| d > 0.0)), "it moved before");
-    for (t, v) in tel.iter().filter(|(t, _)| *t > t_stop + 5.0) {
+    let after: Vec<_> = tel.iter().filter(|(t, _)| *t > t_stop + 5.0).collect();
+    assert_eq!(after.len(), 2, "{after:?}");
+    for (t, v) in after {
         assert!(v[8..].iter().all(|&d| d == 0.0), "t={t}: a valve is open after the dead-man: {v:?}");
     }
     // A host that answers every 100 ms keeps it going.
@@ -670,7 +702,8 @@ fn spiral6_firmware_compiles_runs_and_is_safe() {
     // f at 10 ms (a steering bias is refused), stop at 1500 ms, backward from rest at
     // 1700 ms (it starts at once), then a sensor stuck high (4.9 V, 98 %) on channel 0.
     let fault_ms = 2201.0;
-    let cmds = [(10.0, "f"), (50.0, "l 10"), (1500.0, "s"), (1700.0, "b")];
+    // While stopped it sends telemetry only when asked (`t`).
+    let cmds = [(10.0, "f"), (50.0, "l 10"), (1500.0, "s"), (1550.0, "t"), (1600.0, "t"), (1650.0, "t"), (1700.0, "b")];
     let r = simulate(&fw, 2300.0, &cmds, Some((fault_ms, 0, 4900)));
     let t0 = r.ok_at("forward");
     let t_stop = r.ok_at("stop");
@@ -707,6 +740,8 @@ fn spiral6_firmware_compiles_runs_and_is_safe() {
         checked += 1;
     }
     assert!(checked > 100, "{checked}");
+    let stopped = tel.iter().filter(|(t, _)| *t > t_stop && *t < t_back).count();
+    assert_eq!(stopped, 3, "telemetry while stopped is one line per `t`");
 
     // 2. PID tracking from 300 ms after the start to the stop: RMS error ≤ 3 % and
     //    worst ≤ 8 % of the peak pressure (the 6 s period is slow for a 50 ms plant).
@@ -802,7 +837,7 @@ fn arm2_stepper_firmware_follows_its_step_tables() {
     let out = run(Command::new(harness())
         .arg(&elf)
         .args(["--ms", "4000", "--step", &step_pins(&fwc), "--busy-addr", &format!("{busy_addr:x}")])
-        .args(["--cmd", "10:f", "--cmd", "2010:b", "--cmd", "2510:s", "--cmd", "2700:h"]));
+        .args(["--cmd", "10:f", "--cmd", "2010:b", "--cmd", "2510:s", "--cmd", "2600:t", "--cmd", "2700:h"]));
     let mut r = Run::default();
     let mut counted: Vec<(f64, Vec<i64>)> = Vec::new();
     for l in out.lines() {
@@ -1068,4 +1103,184 @@ fn arm2_dead_man_holds_the_cables_when_the_host_falls_silent() {
     assert!(before.windows(2).any(|w| w[0] != w[1]), "the cables moved before the stop");
     let after: Vec<&Vec<i64>> = counted.iter().filter(|(t, _)| *t > t_stop + 20.0).map(|(_, c)| c).collect();
     assert!(after.len() > 50 && after.windows(2).all(|w| w[0] == w[1]), "the cables move after the dead-man");
+}
+
+/// CRC-8 as docs/serial.md states it (polynomial 0x07, initial 0, no reflection), the
+/// test's own implementation.
+fn crc8(bytes: &[u8]) -> u8 {
+    bytes.iter().fold(0u8, |mut c, &b| {
+        c ^= b;
+        for _ in 0..8 {
+            c = if c & 0x80 != 0 { (c << 1) ^ 0x07 } else { c << 1 };
+        }
+        c
+    })
+}
+
+/// A framed line, `N<n> <command>*<crc>`.
+fn frame(n: u32, command: &str) -> String {
+    let body = format!("N{n} {command}");
+    format!("{body}*{}", crc8(body.as_bytes()))
+}
+
+#[test]
+fn the_crc_is_the_catalogued_crc8_and_the_documented_examples() {
+    // CRC-8 with polynomial 0x07 and initial value 0 (CRC-8/SMBUS) checks to 0xF4.
+    assert_eq!(crc8(b"123456789"), 0xF4);
+    let doc = std::fs::read_to_string(root().join("docs/serial.md")).unwrap();
+    for n_cmd in [(0, "?"), (1, "f")] {
+        assert!(doc.contains(&format!("`{}`", frame(n_cmd.0, n_cmd.1))), "docs/serial.md's example {n_cmd:?}");
+    }
+}
+
+/// Framed lines: a corrupt, malformed, out-of-order or repeated line is refused with a
+/// resend request (or "again") and runs nothing; good frames run once, in order, and
+/// their replies carry their numbers. In framed mode an unframed command is refused,
+/// but `?` and `s` still work.
+#[test]
+fn snake6_framed_lines_run_once_and_in_order() {
+    if !toolchain() {
+        return;
+    }
+    let fw = firmware("snake6");
+    let good_f = frame(1, "f");
+    let corrupt = good_f.replace(" f*", " b*"); // one byte changed in flight
+    let cmds: Vec<(f64, Vec<u8>)> = vec![
+        (10.0, frame(0, "?").into_bytes()),
+        (20.0, corrupt.into_bytes()),
+        (30.0, b"N1 f*x".to_vec()),
+        (40.0, frame(3, "f").into_bytes()),
+        (50.0, b"f".to_vec()),
+        (60.0, b"N1 f*\x01".to_vec()),
+        (70.0, good_f.clone().into_bytes()),
+        (80.0, good_f.into_bytes()),
+        (90.0, frame(2, "l 20").into_bytes()),
+        (100.0, b"?".to_vec()),
+        (110.0, frame(3, "t").into_bytes()),
+        (120.0, frame(4, "l 2 psi").into_bytes()),
+        (130.0, b"s".to_vec()),
+    ];
+    let r = simulate_raw(&fw, 300.0, &cmds, None);
+    let replies: Vec<&str> = r
+        .lines
+        .iter()
+        .map(|(_, l)| l.as_str())
+        .filter(|l| !l.starts_with("# snakec") && !l.starts_with("# commands") && !l.starts_with("t_ms"))
+        .filter(|l| !l.as_bytes()[0].is_ascii_digit())
+        .collect();
+    let expect = [
+        "N0 # snake6 mode=0 fault=0 framed=1 next_n=1 ",
+        "RS 1 checksum",
+        "RS 1 malformed",
+        "RS 1 out of order",
+        "ERR framed mode",
+        "RS 1 dropped: line holds a non-printable byte",
+        "N1 OK forward at t_ms=",
+        "N1 OK again; not repeated",
+        "N2 OK bias 20.00 kPa on channel 1",
+        "# snake6 mode=1 fault=0 framed=1 next_n=3 ",
+        "N3 ",
+        "N4 ERR bias must be",
+        "OK stop at t_ms=",
+    ];
+    assert_eq!(replies.len(), expect.len(), "{replies:#?}");
+    for (got, want) in replies.iter().zip(expect) {
+        assert!(got.starts_with(want), "{got:?} does not start with {want:?}\n{replies:#?}");
+    }
+    // The `t` reply is a whole telemetry line after its number.
+    let t_reply = replies[10].strip_prefix("N3 ").unwrap();
+    assert_eq!(t_reply.split(',').filter(|x| x.parse::<f64>().is_ok()).count(), 13, "{t_reply}");
+    // Only the good `N1 f` at 70 ms moved the robot, once.
+    let opened = r.event("first_duty_nonzero").expect("the good frame starts the wave");
+    assert!(opened > 70e3, "a valve opened at {opened} µs, before the good frame");
+    assert_eq!(r.lines.iter().filter(|(_, l)| l.contains("OK forward")).count(), 1);
+}
+
+/// A leak injected into one channel while the robot moves: a FAULT naming that channel
+/// once it has spent `firmware.leak_time` at full duty far below its setpoint (added
+/// up over its strokes, as the telemetry shows), then every duty zero and no telemetry
+/// unasked. A supply lost on every channel trips the same fault. Before the leak, the
+/// healthy robot runs with the same setting and trips nothing.
+#[test]
+fn snake6_latches_a_leak_fault_on_the_leaking_channel() {
+    if !toolchain() {
+        return;
+    }
+    let fw = firmware_with("snake6", &[r#"firmware.leak_time="300 ms""#]);
+    let leak_ms = 1500.0;
+    let mut cmds: Vec<(f64, Vec<u8>)> = vec![(10.0, b"f".to_vec())];
+    cmds.extend((0..3).map(|k| (3600.0 + 50.0 * k as f64, b"t".to_vec())));
+    let r = simulate_with(&fw, 3800.0, &cmds, None, &["--leak", &format!("{leak_ms}:1:5")]);
+    let (fault_us, line) = r.line_at("FAULT").unwrap_or_else(|| panic!("no FAULT: {:#?}", r.lines));
+    assert!(line.starts_with("FAULT leak on channel 1: "), "{line}");
+    assert!(line.contains("at full duty for 300 ms"), "{line}");
+    let t_fault = fault_us / 1e3;
+    assert!(t_fault > leak_ms + 300.0, "FAULT at {t_fault} ms, before the leak could add up");
+    // The telemetry (every 20 ms) from the leak to the FAULT: channel 1's time at duty
+    // 255 more than 20 kPa below its setpoint, less its time within 20 kPa of a
+    // setpoint above zero, is the 300 ms, within the sampling (a line per 4 ticks).
+    let tel = r.telemetry(4);
+    let (mut starved, mut tracked) = (0.0, 0.0);
+    for (_, v) in tel.iter().filter(|(t, _)| *t > leak_ms && *t < t_fault) {
+        let e = v[1] - v[5];
+        starved += 20.0 * (v[9] == 255.0 && e > 20.0) as u8 as f64;
+        tracked += 20.0 * (v[1] > 0.0 && e <= 20.0) as u8 as f64;
+    }
+    eprintln!("leak: {starved} ms starved, {tracked} ms tracking before the FAULT at {t_fault} ms");
+    assert!(starved > 300.0 && (starved - tracked - 300.0).abs() <= 60.0, "{starved} - {tracked} ms");
+    let before: Vec<_> = tel.iter().filter(|(t, _)| *t < leak_ms).collect();
+    assert!(before.len() > 60 && before.iter().any(|(_, v)| v[8..].iter().any(|&d| d > 0.0)));
+    // After it: every valve off, and telemetry only for the three `t`s.
+    let zero = r.event("all_duties_zero").expect("duties went to zero");
+    assert!(zero <= fault_us + 5000.0, "duties zero at {zero} µs, FAULT line at {fault_us} µs");
+    let after: Vec<_> = tel.iter().filter(|(t, _)| *t > t_fault + 25.0).collect();
+    assert_eq!(after.len(), 3, "{after:?}");
+    assert!(after.iter().all(|(_, v)| v[..4].iter().all(|&s| s == 0.0) && v[8..].iter().all(|&d| d == 0.0)));
+    assert!(r.event("duty_nonzero_after_fault").is_none(), "a valve came back on");
+
+    // The supply lost on every channel: a leak FAULT too, on some channel.
+    let lost = simulate_with(&fw, 2500.0, &[(10.0, b"f".to_vec())], None, &["--supply-loss", "1000"]);
+    let (_, line) = lost.line_at("FAULT").unwrap_or_else(|| panic!("no FAULT: {:#?}", lost.lines));
+    assert!(line.starts_with("FAULT leak on channel "), "{line}");
+}
+
+/// A hung loop is reset by the watchdog into the power-on state: stopped, every valve
+/// off, the banner saying `reset=watchdog`, and `?` answering. The hang is a command
+/// that only the test build has (`-DSNAKEC_TEST_HOOKS`).
+#[test]
+fn snake6_watchdog_resets_a_hung_loop_into_the_safe_state() {
+    if !toolchain() {
+        return;
+    }
+    let fw = firmware_flags("snake6", &[], &["-DSNAKEC_TEST_HOOKS"]);
+    let cmds = [(10.0, "f"), (400.0, "hang"), (1300.0, "t"), (1310.0, "?")];
+    let r = simulate(&fw, 1400.0, &cmds, None);
+    let reset = r.events.iter().find(|(_, e)| e.starts_with("reset")).expect("the watchdog reset the board");
+    let after_ms = reset.0 / 1e3 - 400.0;
+    // WDTO_500MS nominally; the AVR's watchdog oscillator may run ±10 % or so.
+    assert!((450.0..650.0).contains(&after_ms), "reset {after_ms} ms after the hang");
+    let banners: Vec<&str> =
+        r.lines.iter().filter(|(_, l)| l.starts_with("# snakec firmware")).map(|(_, l)| l.as_str()).collect();
+    assert_eq!(banners.len(), 2, "{banners:#?}");
+    assert!(!banners[0].contains("reset=watchdog") && banners[1].ends_with("reset=watchdog"), "{banners:#?}");
+    assert!(banners[1].contains("protocol=2 family=planar channels=4 max_kpa=206.84"), "{}", banners[1]);
+    let tel = r.telemetry(4);
+    let last = tel.last().expect("the `t` reply");
+    assert!(last.1[8..].iter().all(|&d| d == 0.0) && last.1[..4].iter().all(|&s| s == 0.0), "{last:?}");
+    assert!(r.line_at("# snake6 mode=0 fault=0").is_some(), "{:#?}", r.lines);
+}
+
+/// `firmware.telemetry_rate`: lines at that rate while moving, none while stopped.
+#[test]
+fn snake6_sends_telemetry_at_the_designs_rate_while_moving() {
+    if !toolchain() {
+        return;
+    }
+    let fw = firmware_with("snake6", &[r#"firmware.telemetry_rate="10 Hz""#]);
+    let r = simulate(&fw, 1500.0, &[(300.0, "f"), (1200.0, "s")], None);
+    let (t_f, t_s) = (r.ok_at("forward"), r.line_at("OK stop").map(|(us, _)| us / 1e3).unwrap());
+    let t: Vec<f64> = r.telemetry(4).iter().map(|(t, _)| *t).collect();
+    assert!(t.iter().all(|&x| x >= t_f && x <= t_s), "telemetry while stopped: {t:?}");
+    assert!(t.windows(2).all(|w| (w[1] - w[0] - 100.0).abs() < 1e-9), "{t:?}");
+    assert!(t.len() >= 8, "{t:?}");
 }

@@ -24,7 +24,8 @@
  *                [--realtime]   (pace simulated time to the wall clock; --pty implies it)
  * stdout (line-buffered): "U <us> <line>" for every UART0 line (CR/LF stripped), and
  *         events "E <us> <what>": sent <text>, fault_injected, first_duty_nonzero,
- *         all_duties_zero, duty_nonzero_after_fault, counted, busy_max_us=, and
+ *         all_duties_zero and duty_nonzero_after_fault (after a --fault, --leak or
+ *         --supply-loss is injected), counted, busy_max_us=, and
  *         noise_done, leak_injected ch=<CH> tau_ms=<TAU>, supply_lost,
  *         reset mcusr=0x<MCUSR after the reset> (any reset after the start, e.g. the
  *         watchdog's: simavr sets WDRF, 0x08, then), pty <slave path>,
@@ -406,6 +407,7 @@ int main(int argc, char **argv) {
     avr_cycle_count_t limit = (avr_cycle_count_t)(max_ms * 16000.0);
     avr_cycle_count_t next = 0;
     int state = cpu_Running, injected = 0, zero_seen = 0, relit = 0, opened = 0;
+    int disturbed = 0; /* a sensor fault, a leak or a supply loss was injected */
     int next_cmd = 0;
     while (state != cpu_Done && state != cpu_Crashed && avr->cycle < limit && !stop_signal) {
         if (avr->cycle >= next) {
@@ -429,17 +431,17 @@ int main(int argc, char **argv) {
             if (pty_master >= 0) pty_service();
             wire_pump(); /* a line due now starts now, as before the wire was paced */
             if (fault_ms >= 0 && !injected && t_ms >= fault_ms) {
-                injected = 1;
+                injected = disturbed = 1;
                 printf("E %.0f fault_injected ch=%d mv=%d\n", now_us(), fault_ch, fault_mv);
             }
             for (int i = 0; i < nleak; i++) {
                 if (leak_started[i] || leak_ms[i] > t_ms) continue;
-                leak_started[i] = 1;
+                leak_started[i] = disturbed = 1;
                 if (leak_ch[i] >= 0 && leak_ch[i] < MAXCH) leak_tau_ms[leak_ch[i]] = leak_tau[i];
                 printf("E %.0f leak_injected ch=%d tau_ms=%g\n", now_us(), leak_ch[i], leak_tau[i]);
             }
             if (supply_loss_ms >= 0 && !supply_lost && t_ms >= supply_loss_ms) {
-                supply_lost = 1;
+                supply_lost = disturbed = 1;
                 printf("E %.0f supply_lost\n", now_us());
             }
             const double ps = supply_lost ? 0.0 : supply_kpa;
@@ -463,7 +465,7 @@ int main(int argc, char **argv) {
                 opened = 1;
                 printf("E %.0f first_duty_nonzero\n", now_us());
             }
-            if (injected && all_zero && !zero_seen) {
+            if (disturbed && all_zero && !zero_seen) {
                 zero_seen = 1;
                 printf("E %.0f all_duties_zero\n", now_us());
             }

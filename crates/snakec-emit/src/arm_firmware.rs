@@ -3,9 +3,10 @@
 //! immersed-cable statics when the design has one, else the poses by eq 6.28) and
 //! `config.h` (pins, loop rate, steps per mm), rendered from templates/firmware/arm*.j2.
 
-use super::firmware::{c_float, pin_list, render, ticks_per_line};
+use super::firmware::{c_float, pin_list, render, telemetry_hz, watchdog_timeout};
 use super::Artifact;
 use minijinja::context;
+use snakec_core::design::checks::telemetry;
 use snakec_core::design::Body;
 use snakec_core::model::Instance;
 
@@ -13,12 +14,6 @@ const SKETCH: &str = include_str!("../../../templates/firmware/arm.ino.j2");
 const WAVEFORM_H: &str = include_str!("../../../templates/firmware/arm_waveform.h.j2");
 const CONFIG_H: &str = include_str!("../../../templates/firmware/arm_config.h.j2");
 const PER_LINE: usize = 12;
-
-/// Longest telemetry line: t_ms (10 digits), target and position as ",-2147483648"
-/// (12 each), CR LF.
-pub fn telemetry_max_chars(cables: usize) -> usize {
-    10 + cables * 24 + 2
-}
 
 /// The most steps one cable takes per tick when it follows the tables, doubled for
 /// margin (at least 4).
@@ -59,6 +54,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
             }
         })
         .collect();
+    let every = telemetry::ticks(d).unwrap_or(1);
     let ctx = context! {
         name => d.name.clone(),
         description => timeline.source.clone(),
@@ -71,8 +67,10 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         period_ticks => period_ticks,
         samples => fw.samples,
         max_steps_per_tick => max_steps_per_tick(&steps, period_ticks),
-        telemetry_every => ticks_per_line(telemetry_max_chars(cables), 1.0 / dt, fw.baud),
-        telemetry_max_chars => telemetry_max_chars(cables),
+        telemetry_every => every,
+        telemetry_hz => telemetry_hz(every, dt),
+        watchdog => watchdog_timeout(fw.baud),
+        telemetry_max_chars => telemetry::line_chars(d).unwrap_or(0),
         baud => fw.baud,
         steps_per_rev => arm.steps_per_rev,
         microsteps => arm.microsteps,

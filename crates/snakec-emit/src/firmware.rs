@@ -8,6 +8,7 @@ use super::Artifact;
 use minijinja::{context, Environment};
 use snakec_core::design::board::pin_name;
 use snakec_core::design::checks::sensor::sensor_range;
+use snakec_core::design::checks::telemetry;
 use snakec_core::model::waveform::Drive;
 use snakec_core::model::Instance;
 
@@ -31,22 +32,20 @@ pub fn pressure_of_counts(c: f64, full_scale: f64) -> f64 {
     (c / 1024.0 - 0.1) / 0.8 * full_scale
 }
 
-/// Longest telemetry line: t_ms (10 digits), set and meas as ",-689.48" (8 each),
-/// pwm ",255" (4), CR LF.
-pub fn telemetry_max_chars(channels: usize) -> usize {
-    10 + channels * (8 + 8 + 4) + 2
+/// The avr-libc watchdog timeout for a baud: the shortest of 0.5, 1, 2, 4 and 8 s that
+/// outlasts twice the longest blocking output (a reply after a drained telemetry line,
+/// under 256 characters), so that only a hung loop trips it.
+pub(super) fn watchdog_timeout(baud: u32) -> &'static str {
+    let need = 2.0 * 256.0 * 10.0 / baud as f64;
+    [(0.5, "WDTO_500MS"), (1.0, "WDTO_1S"), (2.0, "WDTO_2S"), (4.0, "WDTO_4S")]
+        .iter()
+        .find(|(s, _)| *s >= need)
+        .map_or("WDTO_8S", |(_, w)| w)
 }
 
-/// Loop ticks per telemetry line: the longest line takes at most half of that time.
-pub fn telemetry_every(channels: usize, loop_rate: f64, baud: u32) -> usize {
-    ticks_per_line(telemetry_max_chars(channels), loop_rate, baud)
-}
-
-/// Loop ticks that a line of `chars` characters needs so that it takes at most half of
-/// them on the wire (10 bits per character).
-pub fn ticks_per_line(chars: usize, loop_rate: f64, baud: u32) -> usize {
-    let line_s = chars as f64 * 10.0 / baud as f64;
-    ((line_s / (0.5 / loop_rate)).ceil() as usize).max(1)
+/// Telemetry lines per second while moving, for the config comment.
+pub(super) fn telemetry_hz(every: usize, dt: f64) -> String {
+    c_float(1.0 / (every as f64 * dt))
 }
 
 pub(super) fn pin_list(pins: &[u8]) -> String {
@@ -111,6 +110,7 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
             s.bend.to_degrees()
         ),
     };
+    let every = telemetry::ticks(d).unwrap_or(1);
     let ctx = context! {
         name => d.name.clone(),
         description => description,
@@ -123,8 +123,15 @@ pub fn emit(inst: &Instance, out: &mut Vec<Artifact>) {
         period_s => c_float(period_ticks as f64 * dt),
         period_ticks => period_ticks,
         samples => fw.samples,
-        telemetry_every => telemetry_every(n, 1.0 / dt, fw.baud),
-        telemetry_max_chars => telemetry_max_chars(n),
+        telemetry_every => every,
+        telemetry_hz => telemetry_hz(every, dt),
+        watchdog => watchdog_timeout(fw.baud),
+        telemetry_max_chars => telemetry::line_chars(d).unwrap_or(0),
+        leak_ticks => (fw.leak_time / dt).ceil().max(1.0) as u64,
+        leak_ms => (fw.leak_time * 1e3).round() as u64,
+        leak_margin_kpa => c_float(fw.leak_margin / 1e3),
+        family => d.family.as_str(),
+
         baud => fw.baud,
         kp => c_float(fw.pid.kp),
         ki => c_float(fw.pid.ki),
@@ -209,16 +216,6 @@ mod tests {
                 assert!(t.iter().all(|&c| c as f64 <= counts(max, FS) + 0.5 && c as f64 >= counts(0.0, FS) - 0.5));
                 assert!(t.iter().any(|&c| c == counts(max, FS).round() as u16), "the clamp was not reached");
             }
-        }
-    }
-
-    #[test]
-    fn telemetry_line_fits_in_half_its_window() {
-        for (ch, rate, baud) in [(4, 200.0, 115_200), (3, 200.0, 115_200), (16, 1000.0, 9600), (1, 50.0, 2_000_000)] {
-            let k = telemetry_every(ch, rate, baud);
-            let line_s = (10 + ch * 20 + 2) as f64 * 10.0 / baud as f64;
-            assert!(line_s <= k as f64 * 0.5 / rate + 1e-12);
-            assert!(k == 1 || line_s > (k - 1) as f64 * 0.5 / rate, "{k} is not the smallest");
         }
     }
 }

@@ -173,8 +173,8 @@ fn firmware(inst: &Instance) -> Option<Firmware> {
 /// --gc-sections against Debian's Arduino core, measured with avr-size on snake6 and
 /// arm2. tests/firmware.rs holds the estimate to avr-size within 10 % for those and
 /// for spiral6, whose three-path sketch it was not measured on (4.5 % off).
-const PROGRAM_FLASH_PNEUMATIC: usize = 11_872;
-const PROGRAM_FLASH_ARM: usize = 7_624;
+const PROGRAM_FLASH_PNEUMATIC: usize = 13_964;
+const PROGRAM_FLASH_ARM: usize = 9_424;
 
 /// The bytes of the firmware's tables: forward and backward uint16 ADC counts per
 /// path and sample, or one int32 step target per cable and sample.

@@ -371,6 +371,12 @@ pub struct Firmware {
     pub baud: u32,
     /// Longest silence on Serial while moving before the robot stops, s.
     pub deadman: Option<f64>,
+    /// Telemetry lines per second while moving; `None`: as fast as the wire allows.
+    pub telemetry_rate: Option<f64>,
+    /// Leak fault: time at full duty far below the setpoint before a FAULT, s.
+    pub leak_time: f64,
+    /// Leak fault: how far below the setpoint counts as far, Pa.
+    pub leak_margin: f64,
 }
 
 words! {

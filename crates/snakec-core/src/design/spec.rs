@@ -336,7 +336,25 @@ const FIRMWARE: &[Field] = &[
         "deadman",
         PERIOD,
         Opt,
-        "Dead-man timeout: while the robot moves, the longest it goes without a line on Serial before it stops (planar and spiral: valves off; arm: cables held). Absent: no dead-man. See docs/serial.md.",
+        "Dead-man timeout: while the robot moves, the longest it goes without a command it runs, or a good framed line, on Serial before it stops (planar and spiral: valves off; arm: cables held). Absent: no dead-man. See docs/serial.md.",
+    ),
+    f(
+        "telemetry_rate",
+        Ty::Qty(Dim::FREQUENCY, Range::above(0.0, 10_000.0)),
+        Opt,
+        "Telemetry lines per second while the robot moves (while stopped, one per `t` request). Absent: as fast as the wire allows, each line taking at most half of its interval at `baud`.",
+    ),
+    f(
+        "leak_time",
+        PERIOD,
+        Def(r#""1 s""#),
+        "Leak fault: how long a pressure channel may spend at full duty more than `leak_margin` below its setpoint, in net (time near its setpoint counts back), before the firmware latches a FAULT and vents. Longer than the slowest fill the design asks for. See docs/serial.md.",
+    ),
+    f(
+        "leak_margin",
+        PRESSURE,
+        Def(r#""20 kPa""#),
+        "Leak fault: how far below its setpoint a channel at full duty must stay, for `leak_time`, to count as unable to hold pressure.",
     ),
 ];
 

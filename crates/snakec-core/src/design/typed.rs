@@ -279,6 +279,9 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
             max_pressure: f.opt_num("max_pressure"),
             baud: f.int("baud") as u32,
             deadman: f.opt_num("deadman"),
+            telemetry_rate: f.opt_num("telemetry_rate"),
+            leak_time: f.num("leak_time"),
+            leak_margin: f.num("leak_margin"),
         }
     });
     let sim = root.sub("simulation")?;

@@ -75,7 +75,7 @@ codes! {
     Geometry = "E0021", "inconsistent-geometry",
 "Dimensions contradict each other: for example a chamber's inner radius is not\nbelow its outer radius, a cable offset lies outside the body, or a wall is thicker\nthan the body it belongs to.";
     LoopTooFast = "E0022", "loop-too-fast",
-"The firmware's control loop cannot run at firmware.loop_rate: one tick reads every\npressure sensor (about 0.12 ms each on the Mega's ADC) and runs a PID per channel,\nabout 0.85 ms per channel in all as measured in simavr. A loop that overruns its\nperiod is no longer fixed-rate, so its PID gains and waveform timing would be wrong.\nLower loop_rate, or drive fewer channels from one board.";
+"The firmware's control loop cannot run at firmware.loop_rate: one tick reads every\npressure sensor (about 0.12 ms each on the Mega's ADC) and runs a PID per channel,\nabout 0.87 ms per channel in all as measured in simavr. A loop that overruns its\nperiod is no longer fixed-rate, so its PID gains and waveform timing would be wrong.\nLower loop_rate, or drive fewer channels from one board.";
     PipeTooNarrow = "E0023", "pipe-too-narrow",
 "The robot's body is wider than the pipe it is meant for, so it cannot enter it.\nThe spiral snake's body is 2r across (spiral.radius); the pipe's inner diameter is\nenvironment.pipe_diameter.";
     PipeNoContact = "E0024", "pipe-no-contact",
@@ -88,6 +88,8 @@ codes! {
 "A wall, web or gap of a part that snakec meshes would be thinner than can be made.\n\nFDM walls need at least two extrusion widths (2 x 0.45 mm = 0.9 mm, Table 2.2):\na thinner wall prints with gaps and the chamber leaks. The same limit holds for the\nsilicone webs of cast parts, which tear when thinner, and a jetted snakeskin needs\n0.2 mm of base under and over each scale's anchor. The message names the wall and\nits thickness; thicken it, or make the part larger.";
     StepTableOffPath = "E0028", "step-table-off-path",
 "The arm's firmware plays its stepper tables, whole steps at each table sample, not the\nIK's exact cable lengths. snakec turns every sample's steps back into cable lengths,\nfinds the pose they hold under the immersed-cable statics, and compares its tip with\nthe trajectory's target at that time. The message gives the largest miss. Finer\nsteps (more microsteps, a smaller pulley), more firmware samples, or a looser\narm.trajectory.tolerance bring it within bounds.";
+    TelemetryTooFast = "E0029", "telemetry-too-fast",
+"firmware.telemetry_rate asks for more telemetry than the firmware can send. A line\nis sent at most once per loop tick, and each line must take at most half of its\ninterval on the wire at firmware.baud (10 bits per character), so that replies to\ncommands still get through. The message gives the fastest rate the line length,\nthe baud and the loop rate allow; lower the rate, raise the baud, or leave the field\nout for the fastest rate.";
     Internal = "E0999", "internal",
 "snakec met a state it did not expect. This is a bug in snakec, not in the design;\nplease report it with the design that caused it.";
 }

@@ -4,21 +4,25 @@
 //
 // Every loop tick (LOOP_PERIOD_US) it interpolates each cable's target position from
 // the PROGMEM table of waveform.h and steps toward it, at most MAX_STEPS_PER_TICK
-// steps per tick.
+// steps per tick. The AVR watchdog resets a hung loop, and the arm starts stopped.
 //
 // Serial (115200 baud, one command per line; the protocol is docs/serial.md):
 //   f | forward     play the cycle forward from where it is
 //   b | backward    play the cycle backward from where it is
 //   s | stop        hold every cable where it is
 //   h | home        return every cable to the straight arm, then hold
+//   t | telemetry   one telemetry line now (while stopped, the only way to get one)
 //   ?               status
 // A line is a whole command or nothing: junk after a word, a non-printable byte or an
-// overlong line is refused with ERR and changes nothing. Replies start with "OK",
-// "ERR" or "#". Telemetry lines are CSV only:
+// overlong line is refused with ERR and changes nothing. A framed line,
+// N<n> <command>*<crc8>, runs once and in order, and its reply starts with "N<n> ";
+// a corrupt one is answered "RS <n>" (send it again). Replies start with "OK", "ERR",
+// "RS", "N" or "#". Telemetry, sent while moving, is CSV only:
 //   t_ms,target_0..target_{n-1},pos_0..pos_{n-1}   (steps from the straight arm)
 #include <Arduino.h>
 #include <stdlib.h>
 #include <avr/pgmspace.h>
+#include <avr/wdt.h>
 #include "config.h"
 #include "waveform.h"
 
@@ -97,12 +101,18 @@ class LineBuffer : public Print {
 static LineBuffer tel;
 static uint16_t tel_dropped;
 
-static void telemetry() {
+// One telemetry line; n >= 0 prefixes the reply to framed line n.
+static void telemetry(int32_t n) {
   if (tel.busy()) {
     tel_dropped++;
     return;
   }
   tel.len = tel.sent = 0;
+  if (n >= 0) {
+    tel.write('N');
+    print_int(tel, n);
+    tel.write(' ');
+  }
   print_int(tel, (int32_t)tick_ms(tick));
   for (uint8_t c = 0; c < CABLES; c++) { tel.write(','); print_int(tel, target[c]); }
   for (uint8_t c = 0; c < CABLES; c++) { tel.write(','); print_int(tel, g_pos[c]); }
@@ -110,24 +120,42 @@ static void telemetry() {
   tel.pump();
 }
 
-static void reply(const __FlashStringHelper *what) {
-  Serial.print(F("OK "));
-  Serial.print(what);
-  Serial.print(F(" at t_ms="));
-  Serial.println(tick_ms(tick));
-}
-
 // --- The Serial protocol (docs/serial.md): a line is a whole command or nothing. ---
 // Bytes collect in `line` until '\n' or '\r'. A line longer than the buffer, or one
-// holding a byte outside printable ASCII, is dropped whole with an ERR reply: it never
-// reaches the parser, so line noise cannot be cut into a command. The parser accepts
-// only exact words (either case) and fully parsed numbers; anything else is rejected
-// with ERR and changes nothing.
+// holding a byte outside printable ASCII, is dropped whole: it never reaches the
+// parser, so line noise cannot be cut into a command. The parser accepts only exact
+// words (either case) and fully parsed numbers; anything else is refused with ERR and
+// changes nothing. A framed line, `N<n> <command>*<crc8>`, is run only when its CRC
+// holds and its number is the next one; its reply starts with `N<n> `.
 #define LINE_MAX_CHARS 31
 static char line[LINE_MAX_CHARS + 1];
 static uint8_t line_len;
 static bool line_overflow, line_binary;
-static uint32_t last_line_tick;  // tick of the last line heard, for the dead-man
+static uint32_t last_line_tick;  // tick of the last sign of life, for the dead-man
+static bool framed;              // a framed line was taken since reset
+static uint16_t next_n;          // the number the next framed line must carry
+static int32_t reply_n = -1;     // the framed line being answered, or -1
+
+// MCUSR as it was at reset, saved before anything clears it. In .noinit, because this
+// runs before the C runtime zeroes the variables.
+uint8_t g_reset_cause __attribute__((section(".noinit")));
+
+// The first code after any reset: after a watchdog reset the AVR keeps the watchdog
+// running at its shortest timeout, which would reset the board again during setup().
+void wdt_off_at_reset() __attribute__((naked, used, section(".init3")));
+void wdt_off_at_reset() {
+  g_reset_cause = MCUSR;
+  MCUSR = 0;
+  wdt_disable();
+}
+
+static const __FlashStringHelper *reset_cause() {
+  if (g_reset_cause & _BV(WDRF)) return F("watchdog");
+  if (g_reset_cause & _BV(BORF)) return F("brown-out");
+  if (g_reset_cause & _BV(EXTRF)) return F("external");
+  if (g_reset_cause & _BV(PORF)) return F("power-on");
+  return F("unknown");  // no flag: a bootloader cleared them
+}
 
 // Whether the host has been silent for longer than the dead-man allows.
 static bool deadman_expired() {
@@ -167,29 +195,137 @@ static __attribute__((unused)) bool parse_kpa(const char *s, float *out) {
   return true;
 }
 
-static void command(const char *w, uint8_t n, const char *arg);
+// CRC-8, polynomial 0x07, initial value 0, no reflection: 244 for "123456789".
+static uint8_t crc8(const char *s, uint8_t n) {
+  uint8_t c = 0;
+  for (uint8_t i = 0; i < n; i++) {
+    c ^= (uint8_t)s[i];
+    for (uint8_t b = 0; b < 8; b++) c = (c & 0x80) ? (uint8_t)((c << 1) ^ 0x07) : (uint8_t)(c << 1);
+  }
+  return c;
+}
 
-// Reads what has arrived; a complete line goes to command() as its first word (w, n)
-// and the rest (arg, leading spaces skipped, "" when there is none).
+// Starts a reply: a framed line's reply carries its number.
+static void begin_reply() {
+  if (reply_n < 0) return;
+  Serial.write('N');
+  Serial.print(reply_n);
+  Serial.write(' ');
+}
+
+static void resend(const __FlashStringHelper *why) {
+  Serial.print(F("RS "));
+  Serial.print(next_n);
+  Serial.write(' ');
+  Serial.println(why);
+}
+
+// Runs a command; true when it ran (a sign of life for the dead-man).
+static bool command(const char *w, uint8_t n, const char *arg);
+
+// Splits a line into its first word (w, n) and the rest (leading spaces skipped).
+static void split(const char *s, const char **w, uint8_t *n, const char **arg) {
+  while (*s == ' ') s++;
+  uint8_t k = 0;
+  while (s[k] && s[k] != ' ') k++;
+  const char *a = s + k;
+  while (*a == ' ') a++;
+  *w = s, *n = k, *arg = a;
+}
+
+static bool run_line(const char *s) {
+  const char *w, *arg;
+  uint8_t n;
+  split(s, &w, &n, &arg);
+  return command(w, n, arg);
+}
+
+// Whether an unframed line may run in framed mode: only stop and status.
+static bool always_allowed(const char *s) {
+  const char *w, *arg;
+  uint8_t n;
+  split(s, &w, &n, &arg);
+  return !*arg && (word_is(w, n, "s", "stop") || (n == 1 && *w == '?'));
+}
+
+// "N<n> <command>*<crc>": checks the frame, then runs the command once, in order.
+static void take_frame(char *s) {
+  char *star = strchr(s, '*');
+  uint32_t num = 0;
+  uint8_t i = 1;
+  bool ok = star && s[1] >= '0' && s[1] <= '9';
+  while (ok && s[i] >= '0' && s[i] <= '9') {
+    num = num * 10 + (s[i++] - '0');
+    if (num > 65535UL) ok = false;
+  }
+  ok = ok && s[i] == ' ';
+  uint16_t crc = 0;
+  uint8_t digits = 0;
+  for (const char *c = ok ? star + 1 : ""; *c && ok; c++) {
+    ok = *c >= '0' && *c <= '9' && ++digits <= 3;
+    crc = crc * 10 + (*c - '0');
+  }
+  if (!ok || digits == 0 || crc > 255) {
+    resend(F("malformed"));
+    return;
+  }
+  if (crc8(s, (uint8_t)(star - s)) != crc) {
+    resend(F("checksum"));
+    return;
+  }
+  last_line_tick = tick;  // a good frame shows that the host is alive
+  *star = 0;
+  if (num == 0 || num == next_n) {
+    framed = true;
+    next_n = (uint16_t)(num + 1);
+    reply_n = (int32_t)num;
+    run_line(s + i);
+    reply_n = -1;
+  } else if (framed && num == (uint16_t)(next_n - 1)) {
+    Serial.write('N');
+    Serial.print(num);
+    Serial.println(F(" OK again; not repeated"));
+  } else {
+    resend(F("out of order"));
+  }
+}
+
+// A complete line: dropped, framed, or a plain command.
+static void take_line() {
+  line[line_len] = 0;
+  if (line_overflow || line_binary) {
+    const __FlashStringHelper *why = line_overflow ? F("line longer than " "31" " characters; dropped")
+                                                   : F("line holds a non-printable byte; dropped");
+    if (framed) {
+      Serial.print(F("RS "));
+      Serial.print(next_n);
+      Serial.print(F(" dropped: "));
+    } else {
+      Serial.print(F("ERR "));
+    }
+    Serial.println(why);
+    return;
+  }
+  char *s = line;
+  while (*s == ' ') s++;
+  if (!*s) return;
+  if (*s == 'N') {
+    take_frame(s);
+  } else if (framed && !always_allowed(s)) {
+    Serial.println(F("ERR framed mode: frame the line as N<n> <command>*<crc>"));
+  } else if (run_line(s)) {
+    last_line_tick = tick;
+  }
+}
+
+// Reads what has arrived and takes every complete line.
 static void read_serial() {
   while (Serial.available()) {
     int c = Serial.read();
     if (c == '\n' || c == '\r') {
-      // Any line, even a refused one, shows that the host is alive.
-      if (line_len || line_overflow || line_binary) last_line_tick = tick;
-      if (line_overflow) {
-        Serial.println(F("ERR line longer than " "31" " characters; dropped"));
-      } else if (line_binary) {
-        Serial.println(F("ERR line holds a non-printable byte; dropped"));
-      } else if (line_len) {
-        line[line_len] = 0;
-        const char *w = line;
-        while (*w == ' ') w++;
-        uint8_t n = 0;
-        while (w[n] && w[n] != ' ') n++;
-        const char *arg = w + n;
-        while (*arg == ' ') arg++;
-        if (n) command(w, n, arg);
+      if (line_len || line_overflow || line_binary) {
+        tel.drain();  // replies never interleave with a telemetry line
+        take_line();
       }
       line_len = 0;
       line_overflow = line_binary = false;
@@ -202,16 +338,32 @@ static void read_serial() {
     }
   }
 }
+
+// The watchdog: WATCHDOG_TIMEOUT (config.h) outlasts the longest reply at BAUD, so only
+// a hung loop trips it.
+static void watchdog_start() { wdt_enable(WATCHDOG_TIMEOUT); }
 // --- end of the Serial protocol ---
 
 
-static void command(const char *w, uint8_t n, const char *arg) {
-  tel.drain();
+static void reply(const __FlashStringHelper *what) {
+  begin_reply();
+  Serial.print(F("OK "));
+  Serial.print(what);
+  Serial.print(F(" at t_ms="));
+  Serial.println(tick_ms(tick));
+}
+
+static bool command(const char *w, uint8_t n, const char *arg) {
   bool bare = *arg == 0;
   bool status = n == 1 && *w == '?';
+  bool tel_cmd = word_is(w, n, "t", "telemetry");
   if (!bare && (word_is(w, n, "f", "forward") || word_is(w, n, "b", "backward") || word_is(w, n, "s", "stop") ||
-                word_is(w, n, "h", "home") || status)) {
+                word_is(w, n, "h", "home") || tel_cmd || status)) {
+    begin_reply();
     Serial.println(F("ERR unexpected text after the command; nothing done"));
+    return false;
+  } else if (tel_cmd) {
+    telemetry(reply_n);
   } else if (word_is(w, n, "f", "forward")) {
     mode = MODE_FORWARD;
     reply(F("forward"));
@@ -225,15 +377,27 @@ static void command(const char *w, uint8_t n, const char *arg) {
     mode = MODE_HOME;
     reply(F("home"));
   } else if (status) {
+    begin_reply();
     Serial.print(F("# " ROBOT_NAME " mode="));
     Serial.print(mode);
+    Serial.print(F(" framed="));
+    Serial.print(framed);
+    Serial.print(F(" next_n="));
+    Serial.print(next_n);
     Serial.print(F(" busy_max_us="));
     Serial.print(g_busy_max_us);
     Serial.print(F(" telemetry_dropped="));
     Serial.println(tel_dropped);
+#ifdef SNAKEC_TEST_HOOKS
+  } else if (word_eq(w, n, "hang")) {
+    for (;;) {}  // the watchdog test's hung loop
+#endif
   } else {
-    Serial.println(F("ERR unknown command; use f, b, s, h or ?"));
+    begin_reply();
+    Serial.println(F("ERR unknown command; use f, b, s, h, t or ?"));
+    return false;
   }
+  return true;
 }
 
 static void control_step() {
@@ -255,7 +419,7 @@ static void control_step() {
       g_pos[c] += in ? 1 : -1;
     }
   }
-  if (tick % TELEMETRY_EVERY == 0) telemetry();
+  if (mode != MODE_STOP && tick % TELEMETRY_EVERY == 0) telemetry(-1);
   if (mode == MODE_FORWARD) phase = (phase + 1) % PERIOD_TICKS;
   if (mode == MODE_BACKWARD) phase = (phase + PERIOD_TICKS - 1) % PERIOD_TICKS;
   tick++;
@@ -268,15 +432,21 @@ void setup() {
     digitalWrite(STEP_PIN[c], LOW);
   }
   Serial.begin(BAUD);
-  Serial.println(F("# snakec firmware " ROBOT_NAME ": f, b, s, h, ?"));
+  Serial.print(F("# snakec firmware " ROBOT_NAME " protocol=2 family=arm channels="));
+  Serial.print(CABLES);
+  Serial.print(F(" reset="));
+  Serial.println(reset_cause());
+  Serial.println(F("# commands: f, b, s, h, t, ?; framed: N<n> <command>*<crc8>"));
   Serial.print(F("t_ms"));
   for (uint8_t c = 0; c < CABLES; c++) { Serial.print(F(",target_")); Serial.print(c); }
   for (uint8_t c = 0; c < CABLES; c++) { Serial.print(F(",pos_")); Serial.print(c); }
   Serial.println();
   next_us = micros();
+  watchdog_start();
 }
 
 void loop() {
+  wdt_reset();
   tel.pump();
   read_serial();
   if (mode != MODE_STOP && deadman_expired()) {

@@ -8,17 +8,20 @@
 
 // Fixed-rate loop (200.0 Hz).
 #define LOOP_PERIOD_US 5000UL
-// Dead-man: ticks without a Serial line while moving before the robot stops (0: off).
+// Dead-man: ticks without a sign of life on Serial while moving before the robot stops
+// (0: off).
 #define DEADMAN_TICKS 0UL
+// The watchdog's timeout: longer than the longest reply takes at BAUD.
+#define WATCHDOG_TIMEOUT WDTO_500MS
 // Loop ticks per cycle (10.0 s) and table samples per cycle.
 #define PERIOD_TICKS 2000UL
 #define SAMPLES 100
 // Most steps one cable may take in one tick: twice the tables' fastest change.
 #define MAX_STEPS_PER_TICK 6
-// One telemetry line every TELEMETRY_EVERY ticks (the longest line, TELEMETRY_MAX_CHARS,
-// then takes at most half of that time at BAUD).
+// While moving, one telemetry line every TELEMETRY_EVERY ticks (33.333333 Hz; the
+// longest line, TELEMETRY_MAX_CHARS, takes at most half of that time at BAUD).
 #define TELEMETRY_EVERY 6
-#define TELEMETRY_MAX_CHARS 156
+#define TELEMETRY_MAX_CHARS 163
 #define BAUD 115200UL
 
 // Steps per mm of cable: 200 steps/rev x 16 microsteps over a

@@ -8,16 +8,24 @@
 
 // Fixed-rate control loop (200.0 Hz): period in µs and in seconds.
 #define LOOP_PERIOD_US 5000UL
-// Dead-man: ticks without a Serial line while moving before the robot stops (0: off).
+// Dead-man: ticks without a sign of life on Serial while moving before the robot stops
+// (0: off).
 #define DEADMAN_TICKS 0UL
+// The watchdog's timeout: longer than the longest reply takes at BAUD.
+#define WATCHDOG_TIMEOUT WDTO_500MS
 #define DT_S 0.005f
 // Loop ticks per waveform period (1.0 s) and table samples per period.
 #define PERIOD_TICKS 200UL
 #define SAMPLES 64
-// One telemetry line every TELEMETRY_EVERY ticks: the longest line (TELEMETRY_MAX_CHARS)
-// then takes at most half of that time at BAUD.
+// While moving, one telemetry line every TELEMETRY_EVERY ticks (50.0 Hz): the
+// longest line (TELEMETRY_MAX_CHARS) takes at most half of that time at BAUD.
 #define TELEMETRY_EVERY 4
-#define TELEMETRY_MAX_CHARS 92
+#define TELEMETRY_MAX_CHARS 99
+
+// Leak fault: a channel at full duty more than LEAK_MARGIN_KPA below its setpoint for
+// more than LEAK_TICKS ticks (1000 ms) cannot hold pressure.
+#define LEAK_TICKS 200UL
+#define LEAK_MARGIN_KPA 20.0f
 #define BAUD 115200UL
 
 // PID gains: duty counts per kPa, per kPa·s and per kPa/s.

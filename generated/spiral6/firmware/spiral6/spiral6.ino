@@ -3,8 +3,10 @@
 //
 // Every loop tick (LOOP_PERIOD_US) it reads the pressure sensors, interpolates the
 // setpoints from the PROGMEM tables of waveform.h, runs one PID per channel and drives
-// the valve MOSFETs with PWM. A sensor reading outside its valid band turns every valve
-// off (venting) and latches a FAULT until the board is reset.
+// the valve MOSFETs with PWM. A sensor reading outside its valid band, or a channel
+// that stays far below its setpoint at full duty (a burst, a leak, a lost supply),
+// turns every valve off (venting) and latches a FAULT until the board is reset. The
+// AVR watchdog resets a hung loop into that same stopped, vented state.
 //
 // Serial (115200 baud, one command per line; the protocol is docs/serial.md):
 //   f | forward          play the design's wave
@@ -12,16 +14,20 @@
 //   l | left  <kPa>      steering bias on the left path (path 2), 0 to go straight
 //   r | right <kPa>      steering bias on the right path (path 4)
 //   s | stop             all setpoints 0, valves off now
+//   t | telemetry        one telemetry line now (while stopped, the only way to get one)
 //   ?                    status
 // While the robot moves, direction and bias change at the next period boundary, the
 // bias ramping over one period from its old to its new value (eq 4.9). A line is a
 // whole command or nothing: junk after a word, a bad number, a non-printable byte or
-// an overlong line is refused with ERR and changes nothing. Replies start with "OK",
-// "ERR", "FAULT" or "#". Telemetry lines are CSV only:
+// an overlong line is refused with ERR and changes nothing. A framed line,
+// N<n> <command>*<crc8>, runs once and in order, and its reply starts with "N<n> ";
+// a corrupt one is answered "RS <n>" (send it again). Replies start with "OK", "ERR",
+// "FAULT", "RS", "N" or "#". Telemetry, sent while moving, is CSV only:
 //   t_ms,set_0..set_{n-1},meas_0..meas_{n-1},pwm_0..pwm_{n-1}   (kPa, kPa, duty 0-255)
 #include <Arduino.h>
 #include <stdlib.h>
 #include <avr/pgmspace.h>
+#include <avr/wdt.h>
 #include "config.h"
 #include "waveform.h"
 
@@ -67,15 +73,22 @@ static void valves_off() {
   }
 }
 
-static int8_t fault_ch = -1;  // the FAULT line is printed after the tick
+// The FAULT line is printed after the tick, from what the trip saved.
+enum FaultKind : uint8_t { FAULT_SENSOR, FAULT_LEAK };
+static int8_t fault_ch = -1;
+static uint8_t fault_kind;
 static uint16_t fault_raw;
+static float fault_set, fault_meas;
+// Per channel: ticks at full duty more than LEAK_MARGIN_KPA below the setpoint, less
+// the ticks within LEAK_MARGIN_KPA of a setpoint above zero (never below zero).
+static uint32_t leak_ticks[CHANNELS];
 
-static void trip(uint8_t ch, uint16_t raw) {
+static void trip(uint8_t kind, uint8_t ch) {
   valves_off();
   g_fault = 1;
   mode = next_mode = MODE_STOP;
+  fault_kind = kind;
   fault_ch = ch;
-  fault_raw = raw;
 }
 
 
@@ -145,90 +158,42 @@ class LineBuffer : public Print {
 static LineBuffer tel;
 static uint16_t tel_dropped;  // lines skipped because the previous one was still going
 
-static void telemetry() {
-  if (tel.busy()) {
-    tel_dropped++;
-    return;
-  }
-  tel.len = tel.sent = 0;
-  print_fixed(tel, tick_ms(tick), 0);
-  for (uint8_t ch = 0; ch < CHANNELS; ch++) { tel.write(','); print_centi(tel, set_kpa[ch]); }
-  for (uint8_t ch = 0; ch < CHANNELS; ch++) { tel.write(','); print_centi(tel, meas_kpa[ch]); }
-  for (uint8_t ch = 0; ch < CHANNELS; ch++) { tel.write(','); print_fixed(tel, g_duty[ch], 0); }
-  tel.print(F("\r\n"));
-  tel.pump();
-}
-
-static void report_fault() {
-  tel.drain();
-  Serial.print(F("FAULT sensor "));
-  Serial.print(fault_ch);
-  Serial.print(F(" read "));
-  Serial.print(fault_raw);
-  Serial.println(F(" counts, outside the 10-90 % band; all valves off until reset"));
-  fault_ch = -1;
-}
-
-// The tick at which a change asked for now takes effect: now when stopped, else at the
-// next period boundary.
-static uint32_t effective_tick() {
-  if (mode == MODE_STOP) return tick;
-  uint32_t ph = (tick - wave_start) % PERIOD_TICKS;
-  return ph == 0 ? tick : tick + (PERIOD_TICKS - ph);
-}
-
-static void reply_at(const __FlashStringHelper *what) {
-  Serial.print(F("OK "));
-  Serial.print(what);
-  Serial.print(F(" at t_ms="));
-  Serial.println(tick_ms(effective_tick()));
-}
-
-static void go(uint8_t m) {
-  if (mode == MODE_STOP) {
-    mode = next_mode = m;
-    wave_start = tick;
-    for (uint8_t ch = 0; ch < CHANNELS; ch++) {
-      bias_pre[ch] = 0;  // eq 4.9: b_pre = 0 at the initial state
-      bias_now[ch] = bias_next[ch];
-    }
-  } else {
-    next_mode = m;
-  }
-}
-
-static void steer(int8_t ch, int8_t other, float kpa) {
-  if (ch < 0) {
-    Serial.println(F("ERR this robot does not steer by bias"));
-    return;
-  }
-  if (!(kpa >= 0.0f)) {
-    Serial.println(F("ERR bias must be a number of kPa >= 0"));
-    return;
-  }
-  if (kpa > MAX_PRESSURE_KPA) kpa = MAX_PRESSURE_KPA;
-  bias_next[ch] = kpa;
-  bias_next[other] = 0;
-  if (mode == MODE_STOP) bias_now[ch] = kpa, bias_now[other] = 0;
-  Serial.print(F("OK bias "));
-  print_centi(Serial, kpa);
-  Serial.print(F(" kPa on channel "));
-  Serial.print(ch);
-  Serial.print(F(" at t_ms="));
-  Serial.println(tick_ms(effective_tick()));
-}
-
 // --- The Serial protocol (docs/serial.md): a line is a whole command or nothing. ---
 // Bytes collect in `line` until '\n' or '\r'. A line longer than the buffer, or one
-// holding a byte outside printable ASCII, is dropped whole with an ERR reply: it never
-// reaches the parser, so line noise cannot be cut into a command. The parser accepts
-// only exact words (either case) and fully parsed numbers; anything else is rejected
-// with ERR and changes nothing.
+// holding a byte outside printable ASCII, is dropped whole: it never reaches the
+// parser, so line noise cannot be cut into a command. The parser accepts only exact
+// words (either case) and fully parsed numbers; anything else is refused with ERR and
+// changes nothing. A framed line, `N<n> <command>*<crc8>`, is run only when its CRC
+// holds and its number is the next one; its reply starts with `N<n> `.
 #define LINE_MAX_CHARS 31
 static char line[LINE_MAX_CHARS + 1];
 static uint8_t line_len;
 static bool line_overflow, line_binary;
-static uint32_t last_line_tick;  // tick of the last line heard, for the dead-man
+static uint32_t last_line_tick;  // tick of the last sign of life, for the dead-man
+static bool framed;              // a framed line was taken since reset
+static uint16_t next_n;          // the number the next framed line must carry
+static int32_t reply_n = -1;     // the framed line being answered, or -1
+
+// MCUSR as it was at reset, saved before anything clears it. In .noinit, because this
+// runs before the C runtime zeroes the variables.
+uint8_t g_reset_cause __attribute__((section(".noinit")));
+
+// The first code after any reset: after a watchdog reset the AVR keeps the watchdog
+// running at its shortest timeout, which would reset the board again during setup().
+void wdt_off_at_reset() __attribute__((naked, used, section(".init3")));
+void wdt_off_at_reset() {
+  g_reset_cause = MCUSR;
+  MCUSR = 0;
+  wdt_disable();
+}
+
+static const __FlashStringHelper *reset_cause() {
+  if (g_reset_cause & _BV(WDRF)) return F("watchdog");
+  if (g_reset_cause & _BV(BORF)) return F("brown-out");
+  if (g_reset_cause & _BV(EXTRF)) return F("external");
+  if (g_reset_cause & _BV(PORF)) return F("power-on");
+  return F("unknown");  // no flag: a bootloader cleared them
+}
 
 // Whether the host has been silent for longer than the dead-man allows.
 static bool deadman_expired() {
@@ -268,29 +233,137 @@ static __attribute__((unused)) bool parse_kpa(const char *s, float *out) {
   return true;
 }
 
-static void command(const char *w, uint8_t n, const char *arg);
+// CRC-8, polynomial 0x07, initial value 0, no reflection: 244 for "123456789".
+static uint8_t crc8(const char *s, uint8_t n) {
+  uint8_t c = 0;
+  for (uint8_t i = 0; i < n; i++) {
+    c ^= (uint8_t)s[i];
+    for (uint8_t b = 0; b < 8; b++) c = (c & 0x80) ? (uint8_t)((c << 1) ^ 0x07) : (uint8_t)(c << 1);
+  }
+  return c;
+}
 
-// Reads what has arrived; a complete line goes to command() as its first word (w, n)
-// and the rest (arg, leading spaces skipped, "" when there is none).
+// Starts a reply: a framed line's reply carries its number.
+static void begin_reply() {
+  if (reply_n < 0) return;
+  Serial.write('N');
+  Serial.print(reply_n);
+  Serial.write(' ');
+}
+
+static void resend(const __FlashStringHelper *why) {
+  Serial.print(F("RS "));
+  Serial.print(next_n);
+  Serial.write(' ');
+  Serial.println(why);
+}
+
+// Runs a command; true when it ran (a sign of life for the dead-man).
+static bool command(const char *w, uint8_t n, const char *arg);
+
+// Splits a line into its first word (w, n) and the rest (leading spaces skipped).
+static void split(const char *s, const char **w, uint8_t *n, const char **arg) {
+  while (*s == ' ') s++;
+  uint8_t k = 0;
+  while (s[k] && s[k] != ' ') k++;
+  const char *a = s + k;
+  while (*a == ' ') a++;
+  *w = s, *n = k, *arg = a;
+}
+
+static bool run_line(const char *s) {
+  const char *w, *arg;
+  uint8_t n;
+  split(s, &w, &n, &arg);
+  return command(w, n, arg);
+}
+
+// Whether an unframed line may run in framed mode: only stop and status.
+static bool always_allowed(const char *s) {
+  const char *w, *arg;
+  uint8_t n;
+  split(s, &w, &n, &arg);
+  return !*arg && (word_is(w, n, "s", "stop") || (n == 1 && *w == '?'));
+}
+
+// "N<n> <command>*<crc>": checks the frame, then runs the command once, in order.
+static void take_frame(char *s) {
+  char *star = strchr(s, '*');
+  uint32_t num = 0;
+  uint8_t i = 1;
+  bool ok = star && s[1] >= '0' && s[1] <= '9';
+  while (ok && s[i] >= '0' && s[i] <= '9') {
+    num = num * 10 + (s[i++] - '0');
+    if (num > 65535UL) ok = false;
+  }
+  ok = ok && s[i] == ' ';
+  uint16_t crc = 0;
+  uint8_t digits = 0;
+  for (const char *c = ok ? star + 1 : ""; *c && ok; c++) {
+    ok = *c >= '0' && *c <= '9' && ++digits <= 3;
+    crc = crc * 10 + (*c - '0');
+  }
+  if (!ok || digits == 0 || crc > 255) {
+    resend(F("malformed"));
+    return;
+  }
+  if (crc8(s, (uint8_t)(star - s)) != crc) {
+    resend(F("checksum"));
+    return;
+  }
+  last_line_tick = tick;  // a good frame shows that the host is alive
+  *star = 0;
+  if (num == 0 || num == next_n) {
+    framed = true;
+    next_n = (uint16_t)(num + 1);
+    reply_n = (int32_t)num;
+    run_line(s + i);
+    reply_n = -1;
+  } else if (framed && num == (uint16_t)(next_n - 1)) {
+    Serial.write('N');
+    Serial.print(num);
+    Serial.println(F(" OK again; not repeated"));
+  } else {
+    resend(F("out of order"));
+  }
+}
+
+// A complete line: dropped, framed, or a plain command.
+static void take_line() {
+  line[line_len] = 0;
+  if (line_overflow || line_binary) {
+    const __FlashStringHelper *why = line_overflow ? F("line longer than " "31" " characters; dropped")
+                                                   : F("line holds a non-printable byte; dropped");
+    if (framed) {
+      Serial.print(F("RS "));
+      Serial.print(next_n);
+      Serial.print(F(" dropped: "));
+    } else {
+      Serial.print(F("ERR "));
+    }
+    Serial.println(why);
+    return;
+  }
+  char *s = line;
+  while (*s == ' ') s++;
+  if (!*s) return;
+  if (*s == 'N') {
+    take_frame(s);
+  } else if (framed && !always_allowed(s)) {
+    Serial.println(F("ERR framed mode: frame the line as N<n> <command>*<crc>"));
+  } else if (run_line(s)) {
+    last_line_tick = tick;
+  }
+}
+
+// Reads what has arrived and takes every complete line.
 static void read_serial() {
   while (Serial.available()) {
     int c = Serial.read();
     if (c == '\n' || c == '\r') {
-      // Any line, even a refused one, shows that the host is alive.
-      if (line_len || line_overflow || line_binary) last_line_tick = tick;
-      if (line_overflow) {
-        Serial.println(F("ERR line longer than " "31" " characters; dropped"));
-      } else if (line_binary) {
-        Serial.println(F("ERR line holds a non-printable byte; dropped"));
-      } else if (line_len) {
-        line[line_len] = 0;
-        const char *w = line;
-        while (*w == ' ') w++;
-        uint8_t n = 0;
-        while (w[n] && w[n] != ' ') n++;
-        const char *arg = w + n;
-        while (*arg == ' ') arg++;
-        if (n) command(w, n, arg);
+      if (line_len || line_overflow || line_binary) {
+        tel.drain();  // replies never interleave with a telemetry line
+        take_line();
       }
       line_len = 0;
       line_overflow = line_binary = false;
@@ -303,16 +376,118 @@ static void read_serial() {
     }
   }
 }
+
+// The watchdog: WATCHDOG_TIMEOUT (config.h) outlasts the longest reply at BAUD, so only
+// a hung loop trips it.
+static void watchdog_start() { wdt_enable(WATCHDOG_TIMEOUT); }
 // --- end of the Serial protocol ---
 
 
-static void command(const char *w, uint8_t n, const char *arg) {
+// One telemetry line; n >= 0 prefixes the reply to framed line n.
+static void telemetry(int32_t n) {
+  if (tel.busy()) {
+    tel_dropped++;
+    return;
+  }
+  tel.len = tel.sent = 0;
+  if (n >= 0) {
+    tel.write('N');
+    print_fixed(tel, (uint32_t)n, 0);
+    tel.write(' ');
+  }
+  print_fixed(tel, tick_ms(tick), 0);
+  for (uint8_t ch = 0; ch < CHANNELS; ch++) { tel.write(','); print_centi(tel, set_kpa[ch]); }
+  for (uint8_t ch = 0; ch < CHANNELS; ch++) { tel.write(','); print_centi(tel, meas_kpa[ch]); }
+  for (uint8_t ch = 0; ch < CHANNELS; ch++) { tel.write(','); print_fixed(tel, g_duty[ch], 0); }
+  tel.print(F("\r\n"));
+  tel.pump();
+}
+
+static void report_fault() {
   tel.drain();
+  if (fault_kind == FAULT_SENSOR) {
+    Serial.print(F("FAULT sensor "));
+    Serial.print(fault_ch);
+    Serial.print(F(" read "));
+    Serial.print(fault_raw);
+    Serial.println(F(" counts, outside the 10-90 % band; all valves off until reset"));
+  } else {
+    Serial.print(F("FAULT leak on channel "));
+    Serial.print(fault_ch);
+    Serial.print(F(": "));
+    print_centi(Serial, fault_meas);
+    Serial.print(F(" kPa against a setpoint of "));
+    print_centi(Serial, fault_set);
+    Serial.println(F(" kPa at full duty for " "1000" " ms; all valves off until reset"));
+  }
+  fault_ch = -1;
+}
+
+// The tick at which a change asked for now takes effect: now when stopped, else at the
+// next period boundary.
+static uint32_t effective_tick() {
+  if (mode == MODE_STOP) return tick;
+  uint32_t ph = (tick - wave_start) % PERIOD_TICKS;
+  return ph == 0 ? tick : tick + (PERIOD_TICKS - ph);
+}
+
+static void reply_at(const __FlashStringHelper *what) {
+  begin_reply();
+  Serial.print(F("OK "));
+  Serial.print(what);
+  Serial.print(F(" at t_ms="));
+  Serial.println(tick_ms(effective_tick()));
+}
+
+static void go(uint8_t m) {
+  if (mode == MODE_STOP) {
+    mode = next_mode = m;
+    wave_start = tick;
+    for (uint8_t ch = 0; ch < CHANNELS; ch++) {
+      bias_pre[ch] = 0;  // eq 4.9: b_pre = 0 at the initial state
+      bias_now[ch] = bias_next[ch];
+    }
+  } else {
+    next_mode = m;
+  }
+}
+
+// Sets a steering bias; false when refused.
+static bool steer(int8_t ch, int8_t other, float kpa) {
+  begin_reply();
+  if (ch < 0) {
+    Serial.println(F("ERR this robot does not steer by bias"));
+    return false;
+  }
+  if (!(kpa >= 0.0f)) {
+    Serial.println(F("ERR bias must be a number of kPa >= 0"));
+    return false;
+  }
+  if (kpa > MAX_PRESSURE_KPA) kpa = MAX_PRESSURE_KPA;
+  bias_next[ch] = kpa;
+  bias_next[other] = 0;
+  if (mode == MODE_STOP) bias_now[ch] = kpa, bias_now[other] = 0;
+  Serial.print(F("OK bias "));
+  print_centi(Serial, kpa);
+  Serial.print(F(" kPa on channel "));
+  Serial.print(ch);
+  Serial.print(F(" at t_ms="));
+  Serial.println(tick_ms(effective_tick()));
+  return true;
+}
+
+static bool command(const char *w, uint8_t n, const char *arg) {
   bool bare = *arg == 0;
   bool status = n == 1 && *w == '?';
-  if (g_fault && !status) {
+  bool stop = word_is(w, n, "s", "stop");
+  if (word_is(w, n, "t", "telemetry") && bare) {
+    telemetry(reply_n);
+    return true;
+  }
+  if (g_fault && !status && !(stop && bare)) {
+    begin_reply();
     Serial.println(F("FAULT latched: all valves off; reset the board"));
-    return;
+    return true;
   }
   float kpa;
   if (word_is(w, n, "f", "forward") && bare) {
@@ -324,38 +499,56 @@ static void command(const char *w, uint8_t n, const char *arg) {
   } else if (word_is(w, n, "l", "left") || word_is(w, n, "r", "right")) {
     bool left = lower(*w) == 'l';
     if (!parse_kpa(arg, &kpa)) {
+      begin_reply();
       Serial.println(F("ERR bias must be a number of kPa >= 0, e.g. l 20 or l 20 kPa"));
-    } else if (left) {
-      steer(STEER_LEFT_CH, STEER_RIGHT_CH, kpa);
-    } else {
-      steer(STEER_RIGHT_CH, STEER_LEFT_CH, kpa);
+      return false;
     }
-  } else if (word_is(w, n, "s", "stop") && bare) {
+    return steer(left ? STEER_LEFT_CH : STEER_RIGHT_CH, left ? STEER_RIGHT_CH : STEER_LEFT_CH, kpa);
+  } else if (stop && bare) {
     mode = next_mode = MODE_STOP;
     valves_off();
+    begin_reply();
     Serial.print(F("OK stop at t_ms="));
     Serial.println(tick_ms(tick));
   } else if (status && bare) {
+    begin_reply();
     Serial.print(F("# " ROBOT_NAME " mode="));
     Serial.print(mode);
     Serial.print(F(" fault="));
     Serial.print(g_fault);
+    Serial.print(F(" framed="));
+    Serial.print(framed);
+    Serial.print(F(" next_n="));
+    Serial.print(next_n);
     Serial.print(F(" busy_max_us="));
     Serial.print(g_busy_max_us);
     Serial.print(F(" telemetry_dropped="));
     Serial.println(tel_dropped);
-  } else if (word_is(w, n, "f", "forward") || word_is(w, n, "b", "backward") || word_is(w, n, "s", "stop") || status) {
+#ifdef SNAKEC_TEST_HOOKS
+  } else if (word_eq(w, n, "hang") && bare) {
+    for (;;) {}  // the watchdog test's hung loop
+#endif
+  } else if (word_is(w, n, "f", "forward") || word_is(w, n, "b", "backward") || stop || status ||
+             word_is(w, n, "t", "telemetry")) {
+    begin_reply();
     Serial.println(F("ERR unexpected text after the command; nothing done"));
+    return false;
   } else {
-    Serial.println(F("ERR unknown command; use f, b, l <kPa>, r <kPa>, s or ?"));
+    begin_reply();
+    Serial.println(F("ERR unknown command; use f, b, l <kPa>, r <kPa>, s, t or ?"));
+    return false;
   }
+  return true;
 }
 
 static void control_step() {
   // Sensors first, so that a fault switches the valves off within this tick.
   for (uint8_t ch = 0; ch < CHANNELS; ch++) {
     uint16_t raw = analogRead(SENSOR_PIN[ch]);
-    if (!g_fault && (raw < FAULT_LOW_COUNTS || raw > FAULT_HIGH_COUNTS)) trip(ch, raw);
+    if (!g_fault && (raw < FAULT_LOW_COUNTS || raw > FAULT_HIGH_COUNTS)) {
+      trip(FAULT_SENSOR, ch);
+      fault_raw = raw;
+    }
     meas_kpa[ch] = counts_to_kpa(raw);
   }
   uint32_t ph = 0;
@@ -387,6 +580,22 @@ static void control_step() {
       float d = -(meas_kpa[ch] - prev_meas[ch]) / DT_S;  // on measurement: no kick
       float u = KP * e + KI * integ[ch] + KD * d;
       duty = u <= 0 ? 0 : u >= 255 ? 255 : (uint8_t)(u + 0.5f);
+      // A chamber that stays far below its setpoint with its valve wide open cannot
+      // hold pressure: burst, leaking, or without supply. Each such tick adds to its
+      // count and each tick near its setpoint takes one away, so the count adds up
+      // over the strokes of the wave (a stroke can be shorter than LEAK_TICKS, and a
+      // leaking chamber still follows the low start of each stroke) while a healthy
+      // chamber's fills are paid back as it tracks.
+      if (duty == 255 && e > LEAK_MARGIN_KPA) {
+        if (++leak_ticks[ch] > LEAK_TICKS) {
+          fault_set = sp;
+          fault_meas = meas_kpa[ch];
+          trip(FAULT_LEAK, ch);
+          duty = 0;
+        }
+      } else if (e <= LEAK_MARGIN_KPA && leak_ticks[ch]) {
+        leak_ticks[ch]--;
+      }
     } else {
       integ[ch] = 0;  // a zero setpoint vents the chamber
     }
@@ -394,7 +603,8 @@ static void control_step() {
     g_duty[ch] = duty;
     analogWrite(VALVE_PIN[ch], duty);
   }
-  if (tick % TELEMETRY_EVERY == 0) telemetry();
+  // In step with the wave, so that the lines sample each period at the same phases.
+  if (mode != MODE_STOP && (tick - wave_start) % TELEMETRY_EVERY == 0) telemetry(-1);
   tick++;
 }
 
@@ -406,16 +616,24 @@ void setup() {
   }
   if (INIT_BIAS_CH >= 0) bias_next[INIT_BIAS_CH] = INIT_BIAS_KPA;
   Serial.begin(BAUD);
-  Serial.println(F("# snakec firmware " ROBOT_NAME ": f, b, l <kPa>, r <kPa>, s, ?"));
+  Serial.print(F("# snakec firmware " ROBOT_NAME " protocol=2 family=spiral channels="));
+  Serial.print(CHANNELS);
+  Serial.print(F(" max_kpa="));
+  print_centi(Serial, MAX_PRESSURE_KPA);
+  Serial.print(F(" reset="));
+  Serial.println(reset_cause());
+  Serial.println(F("# commands: f, b, l <kPa>, r <kPa>, s, t, ?; framed: N<n> <command>*<crc8>"));
   Serial.print(F("t_ms"));
   for (uint8_t ch = 0; ch < CHANNELS; ch++) { Serial.print(F(",set_")); Serial.print(ch); }
   for (uint8_t ch = 0; ch < CHANNELS; ch++) { Serial.print(F(",meas_")); Serial.print(ch); }
   for (uint8_t ch = 0; ch < CHANNELS; ch++) { Serial.print(F(",pwm_")); Serial.print(ch); }
   Serial.println();
   next_us = micros();
+  watchdog_start();
 }
 
 void loop() {
+  wdt_reset();
   tel.pump();
   read_serial();
   if (mode != MODE_STOP && deadman_expired()) {

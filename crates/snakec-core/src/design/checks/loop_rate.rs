@@ -5,9 +5,9 @@ use crate::design::Design;
 use crate::diag::{Code, Diagnostic};
 
 /// Worst tick time per pressure channel on the Mega 2560, s. Measured in simavr on the
-/// generated firmware: 3.37 ms for 4 channels, 2.52 ms for 3, including a telemetry
-/// line (tests/firmware.rs prints the longest tick).
-pub const TICK_PER_CHANNEL: f64 = 0.85e-3;
+/// generated firmware: 3.44 ms for 4 channels, 2.58 ms for 3, including a telemetry
+/// line and the leak watch (tests/firmware.rs prints the longest tick).
+pub const TICK_PER_CHANNEL: f64 = 0.87e-3;
 /// Share of the loop period the work may take.
 const MARGIN: f64 = 0.9;
 

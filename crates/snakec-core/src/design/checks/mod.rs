@@ -24,6 +24,7 @@ mod printable;
 mod routing;
 pub mod sensor;
 mod skin;
+pub mod telemetry;
 mod traveling_wave;
 
 use super::Design;
@@ -115,6 +116,7 @@ pub const CHECKS: &[Check] = &[
     check("skin", Stage::Design, &["skin"], skin::check),
     check("poses", Stage::Design, &["poses", "arm"], poses::check),
     check("loop_rate", Stage::Design, &["firmware", "planar"], loop_rate::check),
+    check("telemetry", Stage::Design, &["firmware", "planar", "arm"], telemetry::check),
     warns("printable", Stage::Design, printable::check),
     check("traveling_wave", Stage::Model, &["planar", "waveform"], traveling_wave::check),
     // Only whether the body passes the pipe (2r < D); the spiral's reach is a warning.
