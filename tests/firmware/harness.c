@@ -22,6 +22,8 @@
  *                [--supply-loss MS]   (from MS, Ps = 0 on every channel)
  *                [--pty LINK]   (UART0 as a pseudo-terminal, LINK a symlink to it)
  *                [--realtime]   (pace simulated time to the wall clock; --pty implies it)
+ *                [--flip K]   (flip bit 0 of every K-th byte the host writes to the pty,
+ *                 printing "E <us> flipped byte <n>": a corrupting cable)
  * stdout (line-buffered): "U <us> <line>" for every UART0 line (CR/LF stripped), and
  *         events "E <us> <what>": sent <text>, fault_injected, first_duty_nonzero,
  *         all_duties_zero and duty_nonzero_after_fault (after a --fault, --leak or
@@ -152,6 +154,7 @@ static int xoff;              /* simavr's receive FIFO is full */
 static double rx_next;        /* cycle from which the wire is free */
 static double byte_cycles;    /* 10 bit times at the baud */
 static avr_irq_t *uart_in;
+static long flip_every, pty_bytes; /* --flip: corrupt every K-th host byte */
 
 static void uart_xoff(struct avr_irq_t *irq, uint32_t value, void *param) {
     (void)irq; (void)param;
@@ -191,6 +194,10 @@ static void wire_pump(void) {
         b = pty_in[pin_head];
         pin_head = (pin_head + 1) % (int)sizeof pty_in;
         pin_n--;
+        if (flip_every > 0 && ++pty_bytes % flip_every == 0) {
+            b ^= 0x01; /* one bit, as line noise would: a CRC-8 always catches it */
+            printf("E %.0f flipped byte %ld\n", now_us(), pty_bytes);
+        }
         done = --s->left == 0;
     }
     if (done) {
@@ -344,6 +351,7 @@ int main(int argc, char **argv) {
             }
             nleak++;
         } else if (!strcmp(k, "--supply-loss")) supply_loss_ms = atof(v);
+        else if (!strcmp(k, "--flip")) flip_every = atol(v);
         else if (!strcmp(k, "--pty")) { pty_link = v; realtime = 1; }
         else { fprintf(stderr, "unknown option %s\n", k); return 2; }
     }
