@@ -1052,3 +1052,35 @@ fn snake6_sends_telemetry_at_the_designs_rate_while_moving() {
     assert!(t.windows(2).all(|w| (w[1] - w[0] - 100.0).abs() < 1e-9), "{t:?}");
     assert!(t.len() >= 8, "{t:?}");
 }
+
+/// A babbling cable cannot keep a robot moving: with the dead-man at 300 ms, 10,000
+/// random bytes typed after `f` (the harness's xorshift stream, 0.9 s on the wire)
+/// are no sign of life, so the robot stops on time, and no noise line is taken.
+#[test]
+fn snake6_noise_does_not_feed_the_dead_man() {
+    if !toolchain() {
+        return;
+    }
+    let fw = firmware_with("snake6", &[r#"firmware.deadman="300 ms""#]);
+    // The stream the harness types (seed 0), checked by the test's own reading of the
+    // protocol: it holds no command that could run.
+    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+    let stream: Vec<u8> = (0..10_000)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 255 + 1) as u8
+        })
+        .collect();
+    assert!(stream.split(|&c| c == b'\n' || c == b'\r').all(|l| !is_planar_command(l)), "the noise holds a command");
+    let r = simulate_with(&fw, 1500.0, &[(10.0, b"f".to_vec())], None, &["--noise", "20:10000:0"]);
+    let done = r.event("noise_done").expect("the noise was typed");
+    let (_, line) = r.line_at("OK stop by the dead-man").expect("the dead-man stops the robot");
+    let t_stop: f64 = line.rsplit("t_ms=").next().unwrap().parse().unwrap();
+    assert!((t_stop - 310.0).abs() <= 5.0, "stopped at {t_stop} ms, the noise ran to {} ms", done / 1e3);
+    assert!(done / 1e3 > t_stop + 300.0, "the noise outlasted the timeout");
+    assert_eq!(r.lines.iter().filter(|(_, l)| l.starts_with("OK ")).count(), 2, "{:#?}", r.lines);
+    let banners = r.lines.iter().filter(|(_, l)| l.starts_with("# snakec firmware")).count();
+    assert_eq!(banners, 1, "the board reset");
+}
