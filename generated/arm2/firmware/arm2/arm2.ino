@@ -384,6 +384,7 @@ static bool command(const char *w, uint8_t n, const char *arg) {
     Serial.print(framed);
     Serial.print(F(" next_n="));
     Serial.print(next_n);
+    Serial.print(F(" deadman_ms=" "0"));
     Serial.print(F(" busy_max_us="));
     Serial.print(g_busy_max_us);
     Serial.print(F(" telemetry_dropped="));
@@ -434,7 +435,7 @@ void setup() {
   Serial.begin(BAUD);
   Serial.print(F("# snakec firmware " ROBOT_NAME " protocol=2 family=arm channels="));
   Serial.print(CABLES);
-  Serial.print(F(" reset="));
+  Serial.print(F(" deadman_ms=" "0" " reset="));
   Serial.println(reset_cause());
   Serial.println(F("# commands: f, b, s, h, t, ?; framed: N<n> <command>*<crc8>"));
   Serial.print(F("t_ms"));

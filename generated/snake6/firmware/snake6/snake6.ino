@@ -520,6 +520,7 @@ static bool command(const char *w, uint8_t n, const char *arg) {
     Serial.print(framed);
     Serial.print(F(" next_n="));
     Serial.print(next_n);
+    Serial.print(F(" deadman_ms=" "0"));
     Serial.print(F(" busy_max_us="));
     Serial.print(g_busy_max_us);
     Serial.print(F(" telemetry_dropped="));
@@ -620,7 +621,7 @@ void setup() {
   Serial.print(CHANNELS);
   Serial.print(F(" max_kpa="));
   print_centi(Serial, MAX_PRESSURE_KPA);
-  Serial.print(F(" reset="));
+  Serial.print(F(" deadman_ms=" "0" " reset="));
   Serial.println(reset_cause());
   Serial.println(F("# commands: f, b, l <kPa>, r <kPa>, s, t, ?; framed: N<n> <command>*<crc8>"));
   Serial.print(F("t_ms"));
