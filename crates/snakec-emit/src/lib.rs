@@ -23,6 +23,7 @@ pub mod part_drawing;
 pub mod plots;
 pub mod report;
 pub mod simulation;
+pub mod telemetry_svg;
 pub mod urdf;
 pub mod waveforms_svg;
 
