@@ -7,6 +7,7 @@ mod completions;
 mod evaluate;
 mod explain;
 mod man;
+mod monitor;
 mod navigate;
 mod schema;
 mod simulate;
@@ -59,6 +60,8 @@ pub enum Command {
     Navigate(navigate::NavigateArgs),
     /// Score controllers with the Table 4.1 protocol, on the nominal plant or perturbed ones
     Evaluate(evaluate::EvaluateArgs),
+    /// Drive and record a board running snakec firmware over its serial port (docs/serial.md)
+    Monitor(monitor::MonitorArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell)
     Completions(completions::CompletionsArgs),
     /// Write the man pages (snakec.1 and one per subcommand)
@@ -87,6 +90,7 @@ pub fn run(args: Args) -> i32 {
         Command::Sweep(a) => sweep::run(a),
         Command::Navigate(a) => navigate::run(a),
         Command::Evaluate(a) => evaluate::run(a),
+        Command::Monitor(a) => return monitor::run(a),
         Command::Completions(a) => completions::run(a),
         Command::Man(a) => man::run(a),
     };
