@@ -40,6 +40,8 @@ struct Behaviour {
     lose_reply: Option<&'static str>,
     /// Close the port this long after the robot starts moving.
     vanish_after: Option<Duration>,
+    /// Trip a leak FAULT this long after the robot starts moving.
+    fault_after: Option<Duration>,
 }
 
 #[derive(Default)]
@@ -77,6 +79,7 @@ struct Board {
     rs_done: bool,
     lost_done: bool,
     moving_since: Option<Instant>,
+    fault: bool,
 }
 
 impl Board {
@@ -101,17 +104,21 @@ impl Board {
 
     fn status(&self) -> String {
         format!(
-            "# {} mode={} fault=0 framed={} next_n={} busy_max_us=800 telemetry_dropped=0",
+            "# {} mode={} fault={} framed={} next_n={} busy_max_us=800 telemetry_dropped=0",
             self.b.robot,
             u8::from(self.moving),
+            u8::from(self.fault),
             u8::from(self.framed),
             self.expected
         )
     }
 
     fn run(&mut self, cmd: &str, log: &Mutex<Log>) -> String {
-        log.lock().unwrap().executed.push(cmd.to_string());
         let words: Vec<&str> = cmd.split_whitespace().collect();
+        if self.fault && !matches!(words.first().copied(), Some("?" | "s" | "t")) {
+            return "FAULT latched: all valves off; reset the board".into();
+        }
+        log.lock().unwrap().executed.push(cmd.to_string());
         match words.first().copied().unwrap_or("") {
             "f" | "b" => {
                 self.moving = true;
@@ -207,6 +214,7 @@ fn fake(b: Behaviour) -> Fake {
             rs_done: false,
             lost_done: false,
             moving_since: None,
+            fault: false,
         };
         let n = b.channels;
         let mut header = String::from("t_ms");
@@ -227,6 +235,16 @@ fn fake(b: Behaviour) -> Fake {
             if let (Some(after), Some(since)) = (b.vanish_after, board.moving_since) {
                 if since.elapsed() >= after {
                     return; // drops the master: the device is gone
+                }
+            }
+            if let (Some(after), Some(since), false) = (b.fault_after, board.moving_since, board.fault) {
+                if since.elapsed() >= after {
+                    board.fault = true;
+                    board.moving = false;
+                    board.set.iter_mut().for_each(|v| *v = 0.0);
+                    let _ = master.write_all(
+                        b"FAULT leak on channel 0: 2.00 kPa against a setpoint of 20.00 kPa at full duty for 1000 ms; all valves off until reset\r\n",
+                    );
                 }
             }
             if let Ok(k) = master.read(&mut buf) {
@@ -451,5 +469,38 @@ fn sigint_sends_stop_then_exits_130() {
     assert_eq!(log.executed.last().map(String::as_str), Some("s"));
     assert!(stderr(&o).contains("interrupted"), "{}", stderr(&o));
     assert!(dir.join("telemetry.csv").exists());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn the_dead_man_is_fed_while_the_robot_moves() {
+    // No design: a `?` every second while moving.
+    let dev = fake(snake(2));
+    let o = run(&["--port", &dev.path, "--run", "f; wait 2600 ms; s"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let log = dev.log.lock().unwrap();
+    let from = log.received.iter().position(|l| *l == frame(2, "f")).expect("f was sent");
+    let to = log.received.iter().position(|l| l.contains(" s*")).expect("s was sent");
+    let feeds = log.received[from..to].iter().filter(|l| l.contains(" ?*")).count();
+    assert!((2..=3).contains(&feeds), "{feeds} feeds in 2.6 s: {:?}", log.received);
+    // Stopped, the robot needs none: the session's first `?` is the only one before f.
+    assert_eq!(log.received[..from].iter().filter(|l| l.contains(" ?*")).count(), 1);
+}
+
+#[test]
+fn a_fault_is_shown_recorded_and_marked_in_the_plot() {
+    let dev = fake(Behaviour { fault_after: Some(Duration::from_millis(250)), ..snake(2) });
+    let dir = temp_dir("fault");
+    let o = run(&["--port", &dev.path, "--run", "f; wait 600 ms; b", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("FAULT leak on channel 0") && out.contains("FAULT latched"), "{out}");
+    let events = read(&dir.join("events.csv"));
+    assert!(events.contains(",fault,\"FAULT leak on channel 0"), "{events}");
+    assert!(events.contains(",fault,\"N3 FAULT latched"), "{events}");
+    assert!(read(&dir.join("telemetry.svg")).contains("FAULT leak on channel 0"));
+    // `b` was refused by the latched fault, so the robot was never moving again: no framed stop.
+    let log = dev.log.lock().unwrap();
+    assert!(!log.received.iter().any(|l| l.contains(" s*")), "{:?}", log.received);
     let _ = std::fs::remove_dir_all(&dir);
 }
