@@ -61,6 +61,7 @@ pub fn svg(title: &str, quantity: Quantity, rows: &[Row], markers: &[Marker]) ->
     if t1 - t0 < 1e-3 {
         t1 = t0 + 1.0;
     }
+    let gap = gap_of(rows);
     let h = 40 + PANEL_H * channels as u32;
     {
         let root = SVGBackend::with_string(&mut buf, (W, h)).into_drawing_area();
@@ -104,12 +105,42 @@ pub fn svg(title: &str, quantity: Quantity, rows: &[Row], markers: &[Marker]) ->
             for (set, style) in [(true, RGBColor(150, 150, 150).stroke_width(2)), (false, BLUE.stroke_width(1))] {
                 let pts: Vec<(f64, f64)> =
                     shown.iter().filter_map(|r| value(r, set).map(|v| (r.time_s, v))).filter(|p| finite(p.0)).collect();
-                chart.draw_series(LineSeries::new(pts, style)).map_err(|e| e.to_string())?;
+                for run in segments(&pts, gap) {
+                    chart.draw_series(LineSeries::new(run.iter().copied(), style)).map_err(|e| e.to_string())?;
+                }
             }
         }
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(buf)
+}
+
+/// A pause in the telemetry that the lines do not bridge (the firmware sends none while
+/// stopped): longer than 1 s and than five times the usual interval.
+fn gap_of(rows: &[Row]) -> f64 {
+    let mut dts: Vec<f64> =
+        rows.windows(2).map(|w| w[1].time_s - w[0].time_s).filter(|d| d.is_finite() && *d > 0.0).collect();
+    if dts.is_empty() {
+        return 1.0;
+    }
+    dts.sort_by(f64::total_cmp);
+    (5.0 * dts[dts.len() / 2]).max(1.0)
+}
+
+/// The points split where time jumps by more than `gap`.
+fn segments(pts: &[(f64, f64)], gap: f64) -> Vec<&[(f64, f64)]> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..pts.len() {
+        if pts[i].0 - pts[i - 1].0 > gap {
+            out.push(&pts[start..i]);
+            start = i;
+        }
+    }
+    if start < pts.len() {
+        out.push(&pts[start..]);
+    }
+    out
 }
 
 #[cfg(test)]
@@ -144,6 +175,18 @@ mod tests {
     fn an_empty_recording_still_gives_a_plot_that_says_so() {
         let s = svg("arm2", Quantity::Steps, &[], &[]).unwrap();
         assert!(s.contains("no telemetry recorded") && s.contains("</svg>"));
+    }
+
+    #[test]
+    fn a_pause_in_the_telemetry_is_not_bridged() {
+        let mut r: Vec<Row> =
+            (0..10).map(|i| Row { time_s: i as f64 * 0.1, set: vec![1.0], meas: vec![1.0] }).collect();
+        r.extend((0..10).map(|i| Row { time_s: 5.0 + i as f64 * 0.1, set: vec![1.0], meas: vec![1.0] }));
+        let gap = gap_of(&r);
+        assert!((1.0..4.0).contains(&gap), "{gap}");
+        let pts: Vec<(f64, f64)> = r.iter().map(|r| (r.time_s, r.set[0])).collect();
+        let runs = segments(&pts, gap);
+        assert_eq!(runs.iter().map(|s| s.len()).collect::<Vec<_>>(), [10, 10]);
     }
 
     #[test]
