@@ -489,9 +489,10 @@ impl Session<'_> {
         if self.banner.is_none() {
             self.event("host", "no banner within 2.5 s of opening; asking for the status");
         }
-        // The framed session starts with N0: the status, then one telemetry line for the clock.
-        self.queue.push_back((Item::Send(Command::of("?")), true));
-        self.queue.push_back((Item::Send(Command::of("t")), true));
+        // The framed session starts with N0: the status, then one telemetry line for the
+        // clock, before anything typed meanwhile.
+        self.queue.push_front((Item::Send(Command::of("t")), true));
+        self.queue.push_front((Item::Send(Command::of("?")), true));
         let scripted = items.is_some();
         for item in items.into_iter().flatten() {
             self.queue.push_back((item, false));
@@ -635,6 +636,10 @@ impl Session<'_> {
                 }
             }
             other => {
+                if other == Heard::Banner {
+                    // The board has just reset: its clock starts now (this line included).
+                    self.clock = Some((0.0, Instant::now()));
+                }
                 self.event(event_kind(line), line);
                 self.display.line(line);
                 match other {
