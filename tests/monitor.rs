@@ -42,6 +42,8 @@ struct Behaviour {
     vanish_after: Option<Duration>,
     /// Trip a leak FAULT this long after the robot starts moving.
     fault_after: Option<Duration>,
+    /// Send the banner, then answer nothing.
+    mute: bool,
 }
 
 #[derive(Default)]
@@ -254,6 +256,9 @@ fn fake(b: Behaviour) -> Fake {
                             let text = String::from_utf8_lossy(&line).into_owned();
                             line.clear();
                             log2.lock().unwrap().received.push(text.clone());
+                            if b.mute {
+                                continue;
+                            }
                             if let Some(r) = board.handle(&text, &log2) {
                                 let _ = master.write_all(format!("{r}\r\n").as_bytes());
                             }
@@ -324,6 +329,8 @@ fn the_crc_check_values_hold_and_the_session_opens_with_n0() {
     // The fake checks every CRC: a wrong one would have been answered RS and not run.
     assert_eq!(log.received[..3], ["N0 ?*173".to_string(), frame(1, "t"), frame(2, "?")], "{:?}", log.received);
     assert_eq!(log.executed, ["?", "t", "?"]);
+    // Without a design it says what it found.
+    assert!(stderr(&o).contains("found `snake6`, protocol 2, family planar, channels 2"), "{}", stderr(&o));
 }
 
 #[test]
@@ -502,5 +509,33 @@ fn a_fault_is_shown_recorded_and_marked_in_the_plot() {
     // `b` was refused by the latched fault, so the robot was never moving again: no framed stop.
     let log = dev.log.lock().unwrap();
     assert!(!log.received.iter().any(|l| l.contains(" s*")), "{:?}", log.received);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_board_that_never_answers_is_given_up_on_after_five_tries() {
+    let dev = fake(Behaviour { mute: true, ..snake(2) });
+    let t0 = Instant::now();
+    let o = run(&["--port", &dev.path, "--run", "f"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("did not answer `N0 ?*173` in 5 tries") && e.contains("help:"), "{e}");
+    assert!(t0.elapsed() < Duration::from_secs(8));
+    let log = dev.log.lock().unwrap();
+    assert_eq!(log.received.iter().filter(|l| *l == "N0 ?*173").count(), 5, "{:?}", log.received);
+    // f was never sent; the stop on the way out was.
+    assert!(!log.received.iter().any(|l| l.contains(" f*")) && log.received.last().map(String::as_str) == Some("s"));
+}
+
+#[test]
+fn duration_ends_a_recording_without_a_script() {
+    let dev = fake(snake(2));
+    let dir = temp_dir("duration");
+    let t0 = Instant::now();
+    let o = run(&["--port", &dev.path, "--duration", "700 ms", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(t0.elapsed() < Duration::from_secs(5), "{:?}", t0.elapsed());
+    let (_, rows) = csv(&read(&dir.join("telemetry.csv")));
+    assert_eq!(rows.len(), 1, "stopped: only the start-up `t` line");
     let _ = std::fs::remove_dir_all(&dir);
 }
