@@ -117,6 +117,8 @@ pub struct Banner {
     pub family: Option<String>,
     pub channels: Option<usize>,
     pub max_kpa: Option<f64>,
+    /// The firmware's dead-man timeout, ms (0: none).
+    pub deadman_ms: Option<u64>,
     pub reset: Option<String>,
 }
 
@@ -131,6 +133,7 @@ pub fn parse_banner(line: &str) -> Option<Banner> {
             "family" => b.family = Some(v.to_string()),
             "channels" => b.channels = v.parse().ok(),
             "max_kpa" => b.max_kpa = v.parse().ok(),
+            "deadman_ms" => b.deadman_ms = v.parse().ok(),
             "reset" => b.reset = Some(v.to_string()),
             _ => {}
         }
@@ -172,7 +175,7 @@ impl Mode {
     }
 }
 
-/// `# <robot> mode=… fault=<0|1> framed=<0|1> next_n=<n> busy_max_us=<µs> telemetry_dropped=<lines>`.
+/// `# <robot> mode=… fault=<0|1> framed=<0|1> next_n=<n> deadman_ms=<ms> busy_max_us=<µs> telemetry_dropped=<lines>`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Status {
     pub robot: String,
@@ -180,6 +183,7 @@ pub struct Status {
     pub fault: Option<bool>,
     pub framed: Option<bool>,
     pub next_n: Option<u16>,
+    pub deadman_ms: Option<u64>,
     pub busy_max_us: Option<u64>,
     pub telemetry_dropped: Option<u64>,
 }
@@ -196,6 +200,7 @@ pub fn parse_status(line: &str) -> Option<Status> {
             "fault" => s.fault = Some(v == "1"),
             "framed" => s.framed = Some(v == "1"),
             "next_n" => s.next_n = v.parse().ok(),
+            "deadman_ms" => s.deadman_ms = v.parse().ok(),
             "busy_max_us" => s.busy_max_us = v.parse().ok(),
             "telemetry_dropped" => s.telemetry_dropped = v.parse().ok(),
             _ => {}

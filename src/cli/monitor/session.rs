@@ -71,6 +71,8 @@ struct Session<'a> {
     latest: Option<Channels>,
     latest_t: Option<f64>,
     checked_status: bool,
+    /// Whether the board's dead-man was compared with the design's.
+    checked_deadman: bool,
     checked_header: bool,
 }
 
@@ -119,10 +121,7 @@ pub(super) fn session(a: &MonitorArgs, items: Option<Vec<Item>>, expected: Optio
     if interactive {
         spawn_stdin(tx);
     }
-    let keepalive = expected
-        .as_ref()
-        .and_then(|e| e.deadman)
-        .map_or(Duration::from_secs(1), |d| Duration::from_secs_f64(d / 3.0).max(Duration::from_millis(50)));
+    let keepalive = keepalive(expected.as_ref().and_then(|e| e.deadman));
     let now = Instant::now();
     let mut s = Session {
         port,
@@ -150,6 +149,7 @@ pub(super) fn session(a: &MonitorArgs, items: Option<Vec<Item>>, expected: Optio
         latest: None,
         latest_t: None,
         checked_status: false,
+        checked_deadman: false,
         checked_header: false,
     };
     if interactive {
@@ -564,6 +564,9 @@ impl Session<'_> {
         }
         self.clock = Some((0.0, Instant::now()));
         self.robot = Some(b.robot.clone());
+        if let Some(ms) = b.deadman_ms {
+            self.heed_deadman(ms);
+        }
         if b.protocol.as_deref().is_some_and(|p| p != "2") {
             self.display.warn(&format!(
                 "warning: the board speaks protocol {}; this monitor speaks protocol 2 (docs/serial.md)",
@@ -624,8 +627,26 @@ impl Session<'_> {
         }
     }
 
+    /// Feeds the firmware's own dead-man, a third of its timeout, and says when the
+    /// design expects another one.
+    fn heed_deadman(&mut self, ms: u64) {
+        if ms > 0 {
+            self.keepalive = keepalive(Some(ms as f64 / 1e3));
+        }
+        if let Some(e) = self.expected {
+            let want = e.deadman.map_or(0, |d| (d * 1e3).round() as u64);
+            if want != ms && !self.checked_deadman {
+                self.mismatch(format!("the board's dead-man is {ms} ms (0: none), the design's {want} ms"));
+            }
+        }
+        self.checked_deadman = true;
+    }
+
     fn status(&mut self, line: &str) {
         let Some(s) = parse_status(line) else { return };
+        if let Some(ms) = s.deadman_ms {
+            self.heed_deadman(ms);
+        }
         if let Some(m) = s.mode {
             self.moving = m.moving() && !self.fault;
             if m == Mode::Stop {
@@ -771,4 +792,10 @@ impl Session<'_> {
         }
         code
     }
+}
+
+/// How often to send `?` while moving: a third of the dead-man's timeout (at least
+/// 50 ms), or every second when there is none.
+fn keepalive(deadman: Option<f64>) -> Duration {
+    deadman.map_or(Duration::from_secs(1), |d| Duration::from_secs_f64(d / 3.0).max(Duration::from_millis(50)))
 }
