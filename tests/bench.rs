@@ -94,6 +94,16 @@ impl Log {
     fn lines(&self, contains: &str) -> Vec<(f64, &str)> {
         self.uart.iter().filter(|(_, l)| l.contains(contains)).map(|(t, l)| (*t, l.as_str())).collect()
     }
+    /// The firmware's t_ms of every unasked telemetry line (a line that starts with a
+    /// digit; a framed `t` reply starts with `N`). Lines arrive some ms after their
+    /// stamp, behind what the UART still has to send.
+    fn stamps(&self) -> Vec<f64> {
+        self.uart
+            .iter()
+            .filter(|(_, l)| l.as_bytes().first().is_some_and(u8::is_ascii_digit))
+            .filter_map(|(_, l)| l.split(',').next()?.parse().ok())
+            .collect()
+    }
     fn event(&self, prefix: &str) -> Option<f64> {
         self.events.iter().find(|(_, e)| e.starts_with(prefix)).map(|(t, _)| *t)
     }
@@ -173,7 +183,7 @@ fn a_scripted_run_is_recorded_with_the_designs_setpoints() {
     let fw = firmware_of(elf, &inst);
     let board = Board::start(&fw, "scripted", 60_000.0, &[]);
     let out = scratch("bench-scripted-out");
-    let o = monitor(&board, "snake6.toml", &[], "f; wait 2 s; l 20 kPa; wait 2.5 s; s", Some(&out)).output().unwrap();
+    let o = monitor(&board, "snake6.toml", &[], "f; wait 2 s; l 20 kPa; wait 4 s; s", Some(&out)).output().unwrap();
     let log = board.stop();
     let stderr = ok(&o);
     assert!(!stderr.contains("warning"), "the board matches the design: {stderr}");
@@ -220,7 +230,7 @@ fn a_scripted_run_is_recorded_with_the_designs_setpoints() {
     assert!(svg.matches("<polyline").count() + svg.matches("<path").count() >= 8, "4 channels × set and meas");
     // After `s` the robot is stopped: no telemetry comes unasked.
     let t_s = ok_at(&log, "stop");
-    let unasked = log.uart.iter().filter(|(t, l)| *t > t_s + 20.0 && l.as_bytes()[0].is_ascii_digit()).count();
+    let unasked = log.stamps().into_iter().filter(|&t| t > t_s).count();
     assert_eq!(unasked, 0, "telemetry after the stop");
 }
 
@@ -333,7 +343,7 @@ fn a_host_that_falls_silent_or_dies_is_stopped_by_the_dead_man() {
             .fold(0.0, f64::max);
         assert!(t_stop - last_heard <= 520.0 + 20.0, "{how}: stop at {t_stop} ms, last reply at {last_heard} ms");
         // Stopped means no more telemetry unasked.
-        let after = log.uart.iter().filter(|(t, l)| *t > t_stop + 20.0 && l.as_bytes()[0].is_ascii_digit()).count();
-        assert_eq!(after, 0, "{how}: telemetry after the stop");
+        let after = log.stamps().into_iter().filter(|&t| t > t_stop).collect::<Vec<_>>();
+        assert!(after.is_empty(), "{how}: telemetry stamped after the stop at {t_stop} ms: {after:?}");
     }
 }

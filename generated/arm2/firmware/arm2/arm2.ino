@@ -454,6 +454,7 @@ void loop() {
     // Hold every cable where it is now, not where the table was taking it.
     mode = MODE_STOP;
     for (uint8_t c = 0; c < CABLES; c++) target[c] = g_pos[c];
+    tel.drain();  // a telemetry line in flight goes out whole first
     Serial.print(F("OK stop by the dead-man: no line for " "0" " ms at t_ms="));
     Serial.println(tick_ms(tick));
   }

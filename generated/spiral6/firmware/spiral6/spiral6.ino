@@ -640,6 +640,7 @@ void loop() {
   if (mode != MODE_STOP && deadman_expired()) {
     mode = next_mode = MODE_STOP;
     valves_off();
+    tel.drain();  // a telemetry line in flight goes out whole first
     Serial.print(F("OK stop by the dead-man: no line for " "0" " ms at t_ms="));
     Serial.println(tick_ms(tick));
   }
