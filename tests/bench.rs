@@ -347,3 +347,29 @@ fn a_host_that_falls_silent_or_dies_is_stopped_by_the_dead_man() {
         assert!(after.is_empty(), "{how}: telemetry stamped after the stop at {t_stop} ms: {after:?}");
     }
 }
+
+/// Records the README's bench plot (docs/snake6-bench.svg and its PNG): snake6's
+/// firmware in simavr, driven by `snakec monitor`, with a leak on channel 3 from 3 s.
+/// Run it with `cargo test --release --test bench -- --ignored readme`.
+#[test]
+#[ignore]
+fn readme_bench_plot() {
+    if !toolchain() {
+        return;
+    }
+    let _one = one_board();
+    let (elf, inst) = compile_design("snake6", &[]);
+    let fw = firmware_of(elf, &inst);
+    let board = Board::start(&fw, "readme", 60_000.0, &["--leak", "3000:3:5"]);
+    let out = scratch("bench-readme-out");
+    let o = monitor(&board, "snake6.toml", &[], "f; wait 2 s; l 20 kPa; wait 8 s; s", Some(&out)).output().unwrap();
+    board.stop();
+    ok(&o);
+    std::fs::copy(out.join("telemetry.svg"), root().join("docs/snake6-bench.svg")).unwrap();
+    let png = Command::new("rsvg-convert")
+        .args(["-w", "1000", "-o"])
+        .arg(root().join("docs/snake6-bench.png"))
+        .arg(out.join("telemetry.svg"))
+        .status();
+    assert!(png.is_ok_and(|s| s.success()), "rsvg-convert");
+}

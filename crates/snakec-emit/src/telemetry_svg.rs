@@ -3,6 +3,7 @@
 //! labelled red vertical line in each panel. A pure function of the recorded rows.
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// What the channels carry: pressure (rows in Pa, drawn in kPa) or the arm's cable
 /// steps.
@@ -98,9 +99,10 @@ pub fn svg(title: &str, quantity: Quantity, rows: &[Row], markers: &[Marker]) ->
                     .draw_series(LineSeries::new([(m.time_s, y0), (m.time_s, y1)], RED.stroke_width(1)))
                     .map_err(|e| e.to_string())?;
                 let label: String = m.label.chars().take(40).collect();
-                chart
-                    .draw_series([Text::new(label, (m.time_s, y1), ("sans-serif", 11).into_font().color(&RED))])
-                    .map_err(|e| e.to_string())?;
+                // Beside the line, on the side with room: left of a late FAULT.
+                let side = if m.time_s > 0.5 * (t0 + t1) { HPos::Right } else { HPos::Left };
+                let style = ("sans-serif", 11).into_font().color(&RED).pos(Pos::new(side, VPos::Top));
+                chart.draw_series([Text::new(label, (m.time_s, y1), style)]).map_err(|e| e.to_string())?;
             }
             for (set, style) in [(true, RGBColor(150, 150, 150).stroke_width(2)), (false, BLUE.stroke_width(1))] {
                 let pts: Vec<(f64, f64)> =
