@@ -342,6 +342,20 @@ fn is_planar_command(line: &[u8]) -> bool {
     }
 }
 
+/// `n` bytes of noise, 1-255: xorshift64 from the harness's seed-0 state, the same
+/// stream as its `--noise …:0`.
+fn noise(n: usize) -> Vec<u8> {
+    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
+    (0..n)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x % 255 + 1) as u8
+        })
+        .collect()
+}
+
 /// Issue 14: a noisy cable cannot start the robot. 10,000 random bytes typed while it
 /// is stopped open no valve, reset nothing, hang nothing, and `?` still answers. The
 /// old parser acted on a line's first letter, so noise holding an `f` started the wave.
@@ -353,20 +367,8 @@ fn snake6_ignores_line_noise_while_stopped() {
     let fw = firmware("snake6");
     // Bursts of 40 bytes, 5 ms apart, so that the UART's receive queue never overflows
     // (an overflow would drop bytes the oracle below has seen).
-    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
-    let mut bursts: Vec<(f64, Vec<u8>)> = (0..250)
-        .map(|i| {
-            let b = (0..40)
-                .map(|_| {
-                    x ^= x << 13;
-                    x ^= x >> 7;
-                    x ^= x << 17;
-                    (x % 255 + 1) as u8
-                })
-                .collect();
-            (10.0 + 5.0 * i as f64, b)
-        })
-        .collect();
+    let mut bursts: Vec<(f64, Vec<u8>)> =
+        noise(10_000).chunks(40).enumerate().map(|(i, b)| (10.0 + 5.0 * i as f64, b.to_vec())).collect();
     let stream: Vec<u8> = bursts.iter().flat_map(|(_, b)| b.iter().copied().chain([b'\n'])).collect();
     let lines: Vec<&[u8]> = stream.split(|&c| c == b'\n' || c == b'\r').collect();
     assert!(lines.iter().all(|l| !is_planar_command(l)), "this seed's noise holds a real command");
@@ -1064,15 +1066,7 @@ fn snake6_noise_does_not_feed_the_dead_man() {
     let fw = firmware_with("snake6", &[r#"firmware.deadman="300 ms""#]);
     // The stream the harness types (seed 0), checked by the test's own reading of the
     // protocol: it holds no command that could run.
-    let mut x: u64 = 0x9E37_79B9_7F4A_7C15;
-    let stream: Vec<u8> = (0..10_000)
-        .map(|_| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x % 255 + 1) as u8
-        })
-        .collect();
+    let stream = noise(10_000);
     assert!(stream.split(|&c| c == b'\n' || c == b'\r').all(|l| !is_planar_command(l)), "the noise holds a command");
     let r = simulate_with(&fw, 1500.0, &[(10.0, b"f".to_vec())], None, &["--noise", "20:10000:0"]);
     let done = r.event("noise_done").expect("the noise was typed");
