@@ -1078,3 +1078,66 @@ fn snake6_noise_does_not_feed_the_dead_man() {
     let banners = r.lines.iter().filter(|(_, l)| l.starts_with("# snakec firmware")).count();
     assert_eq!(banners, 1, "the board reset");
 }
+
+/// The arm's sketch speaks the same framed protocol: its banner names it, a corrupt
+/// frame gets a resend request and moves nothing, the good frame runs once with its
+/// number on the reply, and in framed mode an unframed `f` is refused.
+#[test]
+fn arm2_takes_framed_lines_like_the_pressure_robots() {
+    if !toolchain() {
+        return;
+    }
+    let (elf, inst) = compile_design("arm2", &[]);
+    let fwc = inst.design.firmware.clone().unwrap();
+    let good = frame(1, "f");
+    let mut c = Command::new(harness());
+    c.arg(&elf).args(["--ms", "300", "--step", &step_pins(&fwc)]);
+    for (t, line) in [
+        (10.0, frame(0, "?")),
+        (20.0, good.replace(" f*", " b*")),
+        (30.0, "f".to_string()),
+        (40.0, good.clone()),
+        (50.0, good),
+        (60.0, frame(2, "s")),
+    ] {
+        c.arg("--cmd").arg(format!("{t}:{line}"));
+    }
+    let out = run(&mut c);
+    let uart: Vec<&str> =
+        out.lines().filter_map(|l| l.strip_prefix("U ")).filter_map(|l| l.split_once(' ')).map(|(_, l)| l).collect();
+    let banner = uart.iter().find(|l| l.starts_with("# snakec firmware")).expect("banner");
+    assert!(
+        banner.starts_with("# snakec firmware arm2 protocol=2 family=arm channels=6 deadman_ms=0 reset="),
+        "{banner}"
+    );
+    let replies: Vec<&&str> = uart
+        .iter()
+        .filter(|l| {
+            !l.starts_with("# snakec")
+                && !l.starts_with("# commands")
+                && !l.starts_with("t_ms")
+                && !l.as_bytes()[0].is_ascii_digit()
+        })
+        .collect();
+    let expect = [
+        "N0 # arm2 mode=0 framed=1 next_n=1 ",
+        "RS 1 checksum",
+        "ERR framed mode",
+        "N1 OK forward at t_ms=",
+        "N1 OK again; not repeated",
+        "N2 OK stop at t_ms=",
+    ];
+    assert_eq!(replies.len(), expect.len(), "{replies:#?}");
+    for (got, want) in replies.iter().zip(expect) {
+        assert!(got.starts_with(want), "{got:?} does not start with {want:?}");
+    }
+    // The steppers moved only after the good frame at 40 ms.
+    let moved = out
+        .lines()
+        .filter_map(|l| l.strip_prefix("E "))
+        .filter_map(|l| l.split_once(" counted "))
+        .find(|(_, n)| n.split(',').any(|x| x != "0"))
+        .map(|(us, _)| us.parse::<f64>().unwrap() / 1e3)
+        .expect("the arm moved");
+    assert!(moved > 40.0, "a cable moved at {moved} ms");
+}
