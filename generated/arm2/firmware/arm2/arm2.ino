@@ -79,54 +79,53 @@ static void print_int(Print &out, int32_t s) {
   }
 }
 
-// A telemetry line is formatted at its tick and sent as the UART frees up.
-class LineBuffer : public Print {
- public:
-  char buf[TELEMETRY_MAX_CHARS];
-  uint16_t len = 0, sent = 0;
-  size_t write(uint8_t c) override {
-    if (len >= sizeof(buf)) return 0;
-    buf[len++] = c;
-    return 1;
-  }
-  bool busy() const { return sent < len; }
-  void pump() {
-    int room = Serial.availableForWrite();
-    while (room-- > 0 && sent < len) Serial.write(buf[sent++]);
-  }
-  void drain() {
-    while (busy()) pump();
-  }
-};
-static LineBuffer tel;
-static uint16_t tel_dropped;
-
-// One telemetry line; n >= 0 prefixes the reply to framed line n.
-static void telemetry(int32_t n) {
-  if (tel.busy()) {
-    tel_dropped++;
-    return;
-  }
-  tel.len = tel.sent = 0;
-  if (n >= 0) {
-    tel.write('N');
-    print_int(tel, n);
-    tel.write(' ');
-  }
-  print_int(tel, (int32_t)tick_ms(tick));
-  for (uint8_t c = 0; c < CABLES; c++) { tel.write(','); print_int(tel, target[c]); }
-  for (uint8_t c = 0; c < CABLES; c++) { tel.write(','); print_int(tel, g_pos[c]); }
-  tel.print(F("\r\n"));
-  tel.pump();
-}
-
 // --- The Serial protocol (docs/serial.md): a line is a whole command or nothing. ---
 // Bytes collect in `line` until '\n' or '\r'. A line longer than the buffer, or one
 // holding a byte outside printable ASCII, is dropped whole: it never reaches the
 // parser, so line noise cannot be cut into a command. The parser accepts only exact
 // words (either case) and fully parsed numbers; anything else is refused with ERR and
 // changes nothing. A framed line, `N<n> <command>*<crc8>`, is run only when its CRC
-// holds and its number is the next one; its reply starts with `N<n> `.
+// holds and its number is the next one; its reply starts with `N<n> `. Telemetry goes
+// through one line buffer, drained before any reply, so lines never interleave.
+
+// A telemetry line is formatted at its tick into this buffer and sent a few bytes at
+// a time, as the UART's transmit buffer frees up, so printing never blocks a tick.
+class LineBuffer : public Print {
+ public:
+  char buf[TELEMETRY_MAX_CHARS];
+  uint16_t len = 0, sent = 0;
+  uint16_t dropped = 0;  // lines skipped because the previous one was still going
+  size_t write(uint8_t c) override {
+    if (len >= sizeof(buf)) return 0;
+    buf[len++] = c;
+    return 1;
+  }
+  bool busy() const { return sent < len; }
+  // Starts a line, prefixed `N<n> ` when it answers framed line n >= 0; false (and
+  // the line counted as dropped) while the previous one is still going.
+  bool start(int32_t n) {
+    if (busy()) {
+      dropped++;
+      return false;
+    }
+    len = sent = 0;
+    if (n >= 0) {
+      write('N');
+      print(n);
+      write(' ');
+    }
+    return true;
+  }
+  void pump() {
+    int room = Serial.availableForWrite();
+    while (room-- > 0 && sent < len) Serial.write(buf[sent++]);
+  }
+  void drain() {  // before any other output, so that lines never interleave
+    while (busy()) pump();
+  }
+};
+static LineBuffer tel;
+
 #define LINE_MAX_CHARS 31
 static char line[LINE_MAX_CHARS + 1];
 static uint8_t line_len;
@@ -345,6 +344,16 @@ static void watchdog_start() { wdt_enable(WATCHDOG_TIMEOUT); }
 // --- end of the Serial protocol ---
 
 
+// One telemetry line; n >= 0 prefixes the reply to framed line n.
+static void telemetry(int32_t n) {
+  if (!tel.start(n)) return;
+  print_int(tel, (int32_t)tick_ms(tick));
+  for (uint8_t c = 0; c < CABLES; c++) { tel.write(','); print_int(tel, target[c]); }
+  for (uint8_t c = 0; c < CABLES; c++) { tel.write(','); print_int(tel, g_pos[c]); }
+  tel.print(F("\r\n"));
+  tel.pump();
+}
+
 static void reply(const __FlashStringHelper *what) {
   begin_reply();
   Serial.print(F("OK "));
@@ -388,7 +397,7 @@ static bool command(const char *w, uint8_t n, const char *arg) {
     Serial.print(F(" busy_max_us="));
     Serial.print(g_busy_max_us);
     Serial.print(F(" telemetry_dropped="));
-    Serial.println(tel_dropped);
+    Serial.println(tel.dropped);
 #ifdef SNAKEC_TEST_HOOKS
   } else if (word_eq(w, n, "hang")) {
     for (;;) {}  // the watchdog test's hung loop

@@ -135,18 +135,43 @@ static void print_centi(Print &out, float x) {
   print_fixed(out, (uint32_t)c, 2);
 }
 
+// --- The Serial protocol (docs/serial.md): a line is a whole command or nothing. ---
+// Bytes collect in `line` until '\n' or '\r'. A line longer than the buffer, or one
+// holding a byte outside printable ASCII, is dropped whole: it never reaches the
+// parser, so line noise cannot be cut into a command. The parser accepts only exact
+// words (either case) and fully parsed numbers; anything else is refused with ERR and
+// changes nothing. A framed line, `N<n> <command>*<crc8>`, is run only when its CRC
+// holds and its number is the next one; its reply starts with `N<n> `. Telemetry goes
+// through one line buffer, drained before any reply, so lines never interleave.
+
 // A telemetry line is formatted at its tick into this buffer and sent a few bytes at
 // a time, as the UART's transmit buffer frees up, so printing never blocks a tick.
 class LineBuffer : public Print {
  public:
   char buf[TELEMETRY_MAX_CHARS];
   uint16_t len = 0, sent = 0;
+  uint16_t dropped = 0;  // lines skipped because the previous one was still going
   size_t write(uint8_t c) override {
     if (len >= sizeof(buf)) return 0;
     buf[len++] = c;
     return 1;
   }
   bool busy() const { return sent < len; }
+  // Starts a line, prefixed `N<n> ` when it answers framed line n >= 0; false (and
+  // the line counted as dropped) while the previous one is still going.
+  bool start(int32_t n) {
+    if (busy()) {
+      dropped++;
+      return false;
+    }
+    len = sent = 0;
+    if (n >= 0) {
+      write('N');
+      print(n);
+      write(' ');
+    }
+    return true;
+  }
   void pump() {
     int room = Serial.availableForWrite();
     while (room-- > 0 && sent < len) Serial.write(buf[sent++]);
@@ -156,15 +181,7 @@ class LineBuffer : public Print {
   }
 };
 static LineBuffer tel;
-static uint16_t tel_dropped;  // lines skipped because the previous one was still going
 
-// --- The Serial protocol (docs/serial.md): a line is a whole command or nothing. ---
-// Bytes collect in `line` until '\n' or '\r'. A line longer than the buffer, or one
-// holding a byte outside printable ASCII, is dropped whole: it never reaches the
-// parser, so line noise cannot be cut into a command. The parser accepts only exact
-// words (either case) and fully parsed numbers; anything else is refused with ERR and
-// changes nothing. A framed line, `N<n> <command>*<crc8>`, is run only when its CRC
-// holds and its number is the next one; its reply starts with `N<n> `.
 #define LINE_MAX_CHARS 31
 static char line[LINE_MAX_CHARS + 1];
 static uint8_t line_len;
@@ -385,16 +402,7 @@ static void watchdog_start() { wdt_enable(WATCHDOG_TIMEOUT); }
 
 // One telemetry line; n >= 0 prefixes the reply to framed line n.
 static void telemetry(int32_t n) {
-  if (tel.busy()) {
-    tel_dropped++;
-    return;
-  }
-  tel.len = tel.sent = 0;
-  if (n >= 0) {
-    tel.write('N');
-    print_fixed(tel, (uint32_t)n, 0);
-    tel.write(' ');
-  }
+  if (!tel.start(n)) return;
   print_fixed(tel, tick_ms(tick), 0);
   for (uint8_t ch = 0; ch < CHANNELS; ch++) { tel.write(','); print_centi(tel, set_kpa[ch]); }
   for (uint8_t ch = 0; ch < CHANNELS; ch++) { tel.write(','); print_centi(tel, meas_kpa[ch]); }
@@ -524,7 +532,7 @@ static bool command(const char *w, uint8_t n, const char *arg) {
     Serial.print(F(" busy_max_us="));
     Serial.print(g_busy_max_us);
     Serial.print(F(" telemetry_dropped="));
-    Serial.println(tel_dropped);
+    Serial.println(tel.dropped);
 #ifdef SNAKEC_TEST_HOOKS
   } else if (word_eq(w, n, "hang") && bare) {
     for (;;) {}  // the watchdog test's hung loop
