@@ -14,6 +14,7 @@ mod simulate;
 mod staged;
 mod sweep;
 mod sweep_parquet;
+mod train;
 
 use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use snakec_core::diag::{render, Diagnostic, FileId, Sources};
@@ -25,6 +26,8 @@ pub enum Exit {
     Ok = 0,
     DesignErrors = 1,
     Usage = 2,
+    /// Stopped by Ctrl-C or SIGTERM, as shells count it (128 + SIGINT).
+    Interrupted = 130,
 }
 
 #[derive(Parser, Debug)]
@@ -60,6 +63,8 @@ pub enum Command {
     Navigate(navigate::NavigateArgs),
     /// Score controllers with the Table 4.1 protocol, on the nominal plant or perturbed ones
     Evaluate(evaluate::EvaluateArgs),
+    /// Train a controller for chapter 4's task (BER, DDPG, HER or PPO), with checkpoints and --resume
+    Train(train::TrainArgs),
     /// Drive and record a board running snakec firmware over its serial port (docs/serial.md)
     Monitor(monitor::MonitorArgs),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell)
@@ -90,6 +95,7 @@ pub fn run(args: Args) -> i32 {
         Command::Sweep(a) => sweep::run(a),
         Command::Navigate(a) => navigate::run(a),
         Command::Evaluate(a) => evaluate::run(a),
+        Command::Train(a) => train::run(a),
         Command::Monitor(a) => return monitor::run(a),
         Command::Completions(a) => completions::run(a),
         Command::Man(a) => man::run(a),

@@ -12,6 +12,7 @@ pub mod arm_firmware;
 pub mod controls;
 pub mod firmware;
 pub mod gltf;
+pub mod learning_svg;
 pub mod manifest;
 pub mod meshes;
 pub mod mjcf;

@@ -174,7 +174,7 @@ impl Study {
         let mut env = BitFlip::new(self.n);
         let (mut logs, mut tests) = (Vec::new(), Vec::new());
         while run.epoch < self.epochs {
-            logs.push(run.run_epoch(&mut env));
+            logs.push(run.run_epoch(&mut env).0);
             if run.epoch % self.test_every == 0 {
                 tests.push((run.epoch, self.test(&run)));
             }

@@ -5,19 +5,23 @@
 //! - `task`: goal-conditioned environments and the relabelling rules (Alg. 1's ⊙);
 //!   `nav` (the design's robot, §4.2.2) and `bitflip` (§4.1.2.1) implement them.
 //! - `ber` and `her`: replay components, each written once for any off-policy learner.
-//! - `ddpg`, `dqn`: the off-policy learners; `offpolicy`: their epoch loop.
+//! - `ddpg`, `dqn`: the off-policy learners; `offpolicy`: their epoch loop; `ppo`.
+//! - `config`: the training config; `train`: a navigation run, checkpointed.
 
 pub mod ber;
 pub mod bitflip;
+pub mod config;
 pub mod ddpg;
 pub mod dqn;
 pub mod her;
 pub mod nav;
 pub mod nn;
 pub mod offpolicy;
+pub mod ppo;
 pub mod replay;
 pub mod store;
 pub mod task;
+pub mod train;
 
 use rand::rngs::Xoshiro256PlusPlus;
 

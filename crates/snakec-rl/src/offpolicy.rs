@@ -105,7 +105,8 @@ pub struct OffPolicyRun<L> {
 }
 
 impl<L: OffPolicy + Persist> OffPolicyRun<L> {
-    pub fn run_epoch<E: GoalEnv + ?Sized>(&mut self, env: &mut E) -> EpochLog {
+    /// One epoch; returns its log and the forward trial.
+    pub fn run_epoch<E: GoalEnv + ?Sized>(&mut self, env: &mut E) -> (EpochLog, Trial) {
         let epoch = self.epoch + 1;
         let setup = env.sample_setup(epoch, &mut self.rng);
         let (learner, rng) = (&self.learner, &mut self.rng);
@@ -128,7 +129,7 @@ impl<L: OffPolicy + Persist> OffPolicyRun<L> {
             }
         }
         self.epoch = epoch;
-        EpochLog {
+        let log = EpochLog {
             epoch,
             ret: trial.ret,
             success: trial.success,
@@ -136,7 +137,8 @@ impl<L: OffPolicy + Persist> OffPolicyRun<L> {
             p_b: self.memory.p_b(epoch),
             backward,
             loss,
-        }
+        };
+        (log, trial)
     }
 
     /// A greedy trial (no exploration), for testing a policy.

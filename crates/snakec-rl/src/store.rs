@@ -74,7 +74,9 @@ impl Store {
             .map(|((k, b), (shape, _))| (*k, TensorView::new(Dtype::F64, shape.clone(), b).expect("sizes agree")))
             .collect();
         let meta: HashMap<String, String> = self.meta.clone().into_iter().collect();
-        safetensors::serialize(views, Some(meta)).expect("a store serialises")
+        let mut out = safetensors::serialize(views, Some(meta)).expect("a store serialises");
+        sort_header(&mut out);
+        out
     }
 
     pub fn from_bytes(bytes: &[u8]) -> Result<Store, String> {
@@ -94,6 +96,20 @@ impl Store {
         }
         Ok(s)
     }
+}
+
+/// safetensors writes its header's map in hash order, so two writes of one store could
+/// differ. The header is rewritten with sorted keys: the same tokens, so the same
+/// length, and the data offsets (relative to the header's end) stay valid.
+fn sort_header(bytes: &mut [u8]) {
+    let n = u64::from_le_bytes(bytes[..8].try_into().expect("8 bytes")) as usize;
+    let header = &bytes[8..8 + n];
+    let value: serde_json::Value = serde_json::from_slice(header).expect("safetensors wrote JSON");
+    let sorted = serde_json::to_string(&value).expect("JSON serialises");
+    assert!(sorted.len() <= n, "a sorted header is no longer than the original");
+    let mut padded = sorted.into_bytes();
+    padded.resize(n, b' ');
+    bytes[8..8 + n].copy_from_slice(&padded);
 }
 
 impl Persist for crate::nn::Mlp {
@@ -179,6 +195,19 @@ mod tests {
         assert_eq!(back, s);
         let w = back.tensor("w").unwrap();
         assert_eq!(w[1].to_bits(), (-0.0f64).to_bits(), "bits, not just values");
+    }
+
+    #[test]
+    fn the_same_store_writes_the_same_bytes() {
+        // Each write hashes the header's keys afresh; the sorted header hides that.
+        let mut s = Store::default();
+        for k in 0..20 {
+            s.set(&format!("key{k}"), k);
+        }
+        s.put_vec("t", &[1.0]);
+        let first = s.to_bytes();
+        assert!((0..8).all(|_| s.to_bytes() == first));
+        assert_eq!(Store::from_bytes(&first).unwrap(), s);
     }
 
     #[test]
