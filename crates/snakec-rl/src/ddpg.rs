@@ -88,6 +88,31 @@ impl Ddpg {
     }
 }
 
+impl Ddpg {
+    /// The actor's loss: −mean Q(s, π(s)) plus the L2 penalty on its outputs.
+    pub fn actor_loss(&self, obs: &DMatrix<f64>) -> f64 {
+        let a = self.actor.forward(obs);
+        let q = self.critic.forward(&stack(obs, &a));
+        let n = obs.ncols() as f64;
+        -q.sum() / n + self.cfg.action_l2 * a.map(|v| v * v).sum() / n
+    }
+
+    /// ∂(actor loss)/∂(actor parameters), through the critic's input gradient.
+    pub fn actor_gradient(&self, obs: &DMatrix<f64>) -> Vec<f64> {
+        let n = obs.ncols() as f64;
+        let ta = self.actor.forward_tape(obs);
+        let a = ta.output();
+        let tq = self.critic.forward_tape(&stack(obs, a));
+        let dq = DMatrix::from_element(1, obs.ncols(), -1.0 / n);
+        let mut unused = vec![0.0; self.critic.params.len()];
+        let dx = self.critic.backward(&tq, &dq, &mut unused);
+        let da = dx.rows(obs.nrows(), a.nrows()) + a * (2.0 * self.cfg.action_l2 / n);
+        let mut ga = vec![0.0; self.actor.params.len()];
+        self.actor.backward(&ta, &da, &mut ga);
+        ga
+    }
+}
+
 impl OffPolicy for Ddpg {
     fn act(&self, obs: &[f64], explore: bool, rng: &mut Xoshiro256PlusPlus) -> Vec<f64> {
         let n = self.actor.outputs();
@@ -123,17 +148,7 @@ impl OffPolicy for Ddpg {
         self.critic.backward(&tape, &d, &mut g);
         self.critic_opt.step(&mut self.critic.params, &g);
 
-        // The actor ascends Q(s, π(s)), less the L2 penalty on its outputs.
-        let ta = self.actor.forward_tape(&b.obs);
-        let a = ta.output();
-        let tq = self.critic.forward_tape(&stack(&b.obs, a));
-        let dq = DMatrix::from_element(1, b.len(), -1.0 / n);
-        let mut unused = vec![0.0; self.critic.params.len()];
-        let dx = self.critic.backward(&tq, &dq, &mut unused);
-        let obs_dim = b.obs.nrows();
-        let da = dx.rows(obs_dim, a.nrows()) + a * (2.0 * self.cfg.action_l2 / n);
-        let mut ga = vec![0.0; self.actor.params.len()];
-        self.actor.backward(&ta, &da, &mut ga);
+        let ga = self.actor_gradient(&b.obs);
         self.actor_opt.step(&mut self.actor.params, &ga);
 
         soft_update(&mut self.actor_target.params, &self.actor.params, self.cfg.tau);
@@ -162,5 +177,32 @@ impl Persist for Ddpg {
         self.critic_target.load(&format!("{name}.critic_target"), s)?;
         self.actor_opt.load(&format!("{name}.actor_opt"), s)?;
         self.critic_opt.load(&format!("{name}.critic_opt"), s)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn the_actor_gradient_matches_finite_differences() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(5);
+        let cfg = DdpgConfig { hidden: vec![6, 5], ..DdpgConfig::default() };
+        let mut d = Ddpg::new(4, 3, cfg, &mut rng);
+        // Larger last layers than the near-zero start, so the test sees real curvature.
+        for p in d.actor.params.iter_mut().chain(d.critic.params.iter_mut()) {
+            *p += rng.random_range(-0.3..0.3);
+        }
+        let obs = DMatrix::from_fn(4, 5, |_, _| rng.random_range(-1.0..1.0));
+        let g = d.actor_gradient(&obs);
+        let h = 1e-6;
+        for i in 0..d.actor.params.len() {
+            let (mut up, mut down) = (d.clone(), d.clone());
+            up.actor.params[i] += h;
+            down.actor.params[i] -= h;
+            let fd = (up.actor_loss(&obs) - down.actor_loss(&obs)) / (2.0 * h);
+            assert!((fd - g[i]).abs() < 1e-7 * (1.0 + fd.abs()), "parameter {i}: {fd} vs {}", g[i]);
+        }
     }
 }
