@@ -1,7 +1,8 @@
 //! The crate graph is the pipeline, and its arrows point one way: `snakec-core` builds
 //! with no C/C++ build, no CLI and no plotting (what the Python package and the
-//! learners need), geometry depends only on core, emit on core and geometry, and the
-//! Python bindings on the library crates, not on the CLI. Read from
+//! learners need), geometry depends only on core, emit on core and geometry, the
+//! learners (`snakec-rl`) on core alone, and the Python bindings on the library
+//! crates, not on the CLI. Read from
 //! `cargo tree`, so a new dependency that breaks a layer fails here.
 
 use std::collections::BTreeSet;
@@ -71,7 +72,12 @@ fn arrows_point_one_way() {
     let py = tree("snakec-py");
     assert!(py.contains("snakec-core") && py.contains("snakec-emit") && py.contains("pyo3"), "{py:?}");
     forbid("snakec-py", &py, &["snakec", "clap", "indicatif"]);
-    for lib in ["snakec-core", "snakec-geometry", "snakec-emit"] {
+    // The learners build on core alone: pure Rust, no plots, no CLI.
+    let rl = tree("snakec-rl");
+    assert!(rl.contains("snakec-core") && rl.contains("safetensors"), "{rl:?}");
+    forbid("snakec-rl", &rl, &["snakec-geometry", "snakec-emit", "snakec", "clap", "plotters", "indicatif"]);
+    assert!(native(&rl).is_empty(), "snakec-rl must build without C/C++: {:?}", native(&rl));
+    for lib in ["snakec-core", "snakec-geometry", "snakec-emit", "snakec-rl"] {
         forbid(lib, &tree(lib), &["snakec-py", "pyo3", "numpy"]);
     }
 }

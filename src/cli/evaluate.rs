@@ -3,18 +3,24 @@
 //! the Table 4.1 protocol ([`snakec_core::model::evaluation`]) for each controller, on
 //! the nominal plant or on plants that differ from the model the planner uses. Prints
 //! the table, and writes one CSV row per episode and, on request, the Markdown table.
+//!
+//! FILE may be a run folder of `snakec train`: then its policy is the controller, on
+//! its design, and the COM paths to Fig 4.9's three targets are drawn beside the CSV.
 
 use super::navigate::{checked_instance, PlannerOpts};
 use super::{progress_bar, usage_error, DesignOpts, Exit};
 use snakec_core::model::evaluation::{self, Controller, Episode, RandomPolicy, Scores};
 use snakec_core::model::mpc::Mpc;
 use snakec_core::model::navigation::{Mismatch, NavEnv, NavSettings, Parameter};
+use snakec_emit::learning_svg::{paths, Path};
+use snakec_rl::policy::Policy;
+use snakec_rl::store::Store;
 use std::fmt::Write;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct EvaluateArgs {
-    /// Design file (e.g. designs/nav2023.toml)
+    /// Design file (e.g. designs/nav2023.toml), or a run folder of `snakec train` (its policy is then the controller)
     pub file: PathBuf,
     /// A controller to score (repeatable): the model-predictive planner, or uniformly random actions
     #[arg(long = "controller", value_enum, default_values = ["mpc"])]
@@ -112,7 +118,8 @@ pub fn run(a: EvaluateArgs) -> Exit {
             Err(e) => return usage_error(e),
         }
     };
-    let inst = match checked_instance(&a.file, &a.design, "evaluated") {
+    let run_dir = a.file.is_dir();
+    let inst = match if run_dir { super::train::run_instance(&a.file) } else { checked_instance(&a.file, &a.design, "evaluated") } {
         Ok(i) => i,
         Err(exit) => return exit,
     };
@@ -121,38 +128,44 @@ pub fn run(a: EvaluateArgs) -> Exit {
         Ok(p) => p,
         Err(e) => return usage_error(format!("{e}; see docs/rl.md for what navigation needs")),
     };
-    let mut mpc = None;
-    if a.controllers.contains(&ControllerKind::Mpc) {
-        match Mpc::new(&inst, settings, &task) {
-            Ok(m) => mpc = Some(m),
+    let mut controllers: Vec<(String, Box<dyn Controller>)> = Vec::new();
+    if run_dir {
+        match load_policy(&a.file) {
+            Ok(p) => controllers.push((p.algo.clone(), Box::new(p))),
             Err(e) => return usage_error(e),
         }
+    } else {
+        for &c in &a.controllers {
+            let ctrl: Box<dyn Controller> = match c {
+                ControllerKind::Mpc => match Mpc::new(&inst, settings.clone(), &task) {
+                    Ok(m) => Box::new(m),
+                    Err(e) => return usage_error(e),
+                },
+                ControllerKind::Random => Box::new(RandomPolicy::new()),
+            };
+            controllers.push((c.name().to_string(), ctrl));
+        }
     }
-    let mut random = RandomPolicy::new();
     let targets = evaluation::half_ring_targets(a.targets, a.target_seed);
-    let total = (plants.len() * a.controllers.len() * targets.len() * a.seeds.len()) as u64;
+    let total = (plants.len() * controllers.len() * targets.len() * a.seeds.len()) as u64;
     let bar = progress_bar(total, "episodes");
     // (plant, controller, scores, planning seconds per step) and every episode.
-    let mut rows: Vec<(String, &'static str, Scores, f64)> = Vec::new();
+    let mut rows: Vec<(String, String, Scores, f64)> = Vec::new();
     let mut csv =
         String::from("plant,controller,seed,target_x,target_y,success,time,v_avg,distance,deflection,steps,return\n");
     for m in &plants {
-        for &c in &a.controllers {
-            let ctrl: &mut dyn Controller = match c {
-                ControllerKind::Mpc => mpc.as_mut().expect("built above"),
-                ControllerKind::Random => &mut random,
-            };
+        for (name, ctrl) in controllers.iter_mut() {
             let t0 = std::time::Instant::now();
-            let eps = evaluation::evaluate(&mut plant, ctrl, &targets, &a.seeds, *m, &|_| bar.inc(1), &|| true)
+            let eps = evaluation::evaluate(&mut plant, ctrl.as_mut(), &targets, &a.seeds, *m, &|_| bar.inc(1), &|| true)
                 .expect("never stopped");
             let wall = t0.elapsed().as_secs_f64();
             let steps: usize = eps.iter().map(|e| e.steps).sum();
-            write_episodes(&mut csv, &m.label(), c.name(), &a.seeds, &eps);
+            write_episodes(&mut csv, &m.label(), name, &a.seeds, &eps);
             let s = evaluation::score(&eps);
             let line = format!(
                 "{:<14} {:<7} success {:6.2} %  v_avg {:.4} m/s  distance {:.4}  deflection {:.4} rad",
                 m.label(),
-                c.name(),
+                name,
                 s.success_rate,
                 s.v_avg,
                 s.distance,
@@ -164,17 +177,29 @@ pub fn run(a: EvaluateArgs) -> Exit {
             } else {
                 bar.println(line);
             }
-            rows.push((m.label(), c.name(), s, wall / steps.max(1) as f64));
+            rows.push((m.label(), name.clone(), s, wall / steps.max(1) as f64));
         }
     }
     bar.finish_and_clear();
-    let table = markdown(&rows, a.targets, a.seeds.len(), &settings_line(&a.planner));
+    let what = if run_dir { format!("policy of {}", a.file.display()) } else { settings_line(&a.planner) };
+    let table = markdown(&rows, a.targets, a.seeds.len(), &what);
     print!("{table}");
-    let out = a.out.unwrap_or_else(|| {
+    let out = a.out.clone().unwrap_or_else(|| {
+        if run_dir {
+            return a.file.join("evaluate.csv");
+        }
         let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "design".into());
         PathBuf::from(format!("{stem}-evaluate.csv"))
     });
+    let fig = out.with_file_name(format!("{}-fig4_9.svg", out.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default()));
     let mut files = vec![(&out, csv)];
+    if run_dir {
+        let (name, ctrl) = &mut controllers[0];
+        match fig4_9(&mut plant, ctrl.as_mut(), name, a.seeds[0]) {
+            Ok(svg) => files.push((&fig, svg)),
+            Err(e) => return usage_error(e),
+        }
+    }
     if let Some(md) = &a.markdown {
         files.push((md, table));
     }
@@ -183,6 +208,34 @@ pub fn run(a: EvaluateArgs) -> Exit {
     }
     eprintln!("{}: {total} episodes; wrote {}", inst.design.name, out.display());
     Exit::Ok
+}
+
+/// Fig 4.9's targets: backward, lateral and forward of the start, m.
+const FIG_4_9: [[f64; 2]; 3] = [[-0.8, 0.1], [0.0, 0.5], [0.8, 0.1]];
+
+fn load_policy(dir: &std::path::Path) -> Result<Policy, String> {
+    let path = dir.join("policy.safetensors");
+    let bytes = std::fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    Store::from_bytes(&bytes).and_then(|s| Policy::from_store(&s)).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// The COM paths of one controller to Fig 4.9's three targets.
+fn fig4_9(plant: &mut NavEnv, ctrl: &mut dyn Controller, name: &str, seed: u64) -> Result<String, String> {
+    let runs: Vec<Path> = FIG_4_9
+        .iter()
+        .enumerate()
+        .map(|(i, &g)| {
+            let e = evaluation::episode(plant, ctrl, g, evaluation::episode_seed(seed, i), true);
+            let outcome = if e.success { format!("reached in {:.0} s", e.time) } else { "not reached".into() };
+            Path {
+                label: format!("({}, {}) m: {outcome}", g[0], g[1]),
+                xy: e.path.iter().map(|p| (p[1], p[2])).collect(),
+                target: (g[0], g[1]),
+                radius: plant.settings.target_radius,
+            }
+        })
+        .collect();
+    paths(&format!("{name}: COM paths to Fig 4.9's targets"), &runs)
 }
 
 fn write_episodes(csv: &mut String, plant: &str, ctrl: &str, seeds: &[u64], eps: &[Episode]) {
@@ -210,7 +263,7 @@ fn settings_line(p: &PlannerOpts) -> String {
 }
 
 /// The results as Markdown: one row per (plant, controller), then Table 4.1's rows.
-fn markdown(rows: &[(String, &str, Scores, f64)], targets: usize, seeds: usize, planner: &str) -> String {
+fn markdown(rows: &[(String, String, Scores, f64)], targets: usize, seeds: usize, planner: &str) -> String {
     let mut t = format!(
         "{targets} half-ring targets × {seeds} seeds; {planner}.\n\n\
          | plant | controller | success (%) | v_avg (m/s) | distance (m/m) | deflection (rad) | wall per step (ms) |\n\

@@ -1,6 +1,7 @@
 //! Learning curves as SVG (`snakec train`, and the chapter 4 reproductions): panels
 //! stacked vertically, each a set of series; a series with several runs (seeds) is
-//! drawn as their mean with a band of ± one standard deviation, as in Figs 4.2 and 4.6.
+//! drawn as their mean with a band of ± one standard deviation, as in Figs 4.2 and 4.6;
+//! and COM trajectories to targets, as in Fig 4.9.
 
 use plotters::prelude::*;
 
@@ -100,6 +101,67 @@ pub fn svg(title: &str, x_label: &str, panels: &[Panel]) -> Result<String, Strin
                 .draw()
                 .map_err(|e| e.to_string())?;
         }
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(buf)
+}
+
+/// One trajectory of the COM to its target, for [`paths`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Path {
+    pub label: String,
+    pub xy: Vec<(f64, f64)>,
+    pub target: (f64, f64),
+    /// The target's neighbourhood, m.
+    pub radius: f64,
+}
+
+/// COM trajectories from the origin (Fig 4.9): each path in its colour, its target as a
+/// circle of the success radius, equal scales on both axes.
+pub fn paths(title: &str, runs: &[Path]) -> Result<String, String> {
+    let pts = || runs.iter().flat_map(|r| r.xy.iter().copied().chain([r.target, (0.0, 0.0)]));
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for (x, y) in pts().filter(|p| p.0.is_finite() && p.1.is_finite()) {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    let pad = 0.1 * (x1 - x0).max(y1 - y0).max(0.1);
+    let (x0, x1, y0, y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
+    // Equal scales: the plot's aspect follows the data's.
+    let w = W;
+    let h = (((y1 - y0) / (x1 - x0)) * (w as f64 - 80.0) + 100.0).clamp(250.0, 900.0) as u32;
+    let mut buf = String::new();
+    {
+        let root = SVGBackend::with_string(&mut buf, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 16))
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(56)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("x (m)").y_desc("y (m)").draw().map_err(|e| e.to_string())?;
+        for (i, r) in runs.iter().enumerate() {
+            let colour = Palette99::pick(i).to_rgba();
+            chart
+                .draw_series(LineSeries::new(r.xy.iter().copied(), colour.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(r.label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
+            let ring: Vec<(f64, f64)> = (0..=48)
+                .map(|k| std::f64::consts::TAU * k as f64 / 48.0)
+                .map(|a| (r.target.0 + r.radius * a.cos(), r.target.1 + r.radius * a.sin()))
+                .collect();
+            chart.draw_series(std::iter::once(PathElement::new(ring, colour.stroke_width(1)))).map_err(|e| e.to_string())?;
+        }
+        chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), 4, BLACK.filled()))).map_err(|e| e.to_string())?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
+            .draw()
+            .map_err(|e| e.to_string())?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(buf)

@@ -17,6 +17,7 @@ pub mod her;
 pub mod nav;
 pub mod nn;
 pub mod offpolicy;
+pub mod policy;
 pub mod ppo;
 pub mod replay;
 pub mod store;

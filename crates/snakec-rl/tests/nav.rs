@@ -100,3 +100,44 @@ fn the_curriculum_opens_the_half_ring() {
         assert!((400..=600).contains(&c), "uniform over the half ring at the end: quarter {q} has {c} of 2000");
     }
 }
+
+#[test]
+fn a_saved_policy_acts_as_the_trained_network() {
+    use snakec_rl::config::{Algo, EnvConfig, Qty, TrainConfig};
+    use snakec_rl::policy::Policy;
+    use snakec_rl::store::Store;
+    use snakec_rl::train::{Learner, Trainer};
+    use snakec_rl::OffPolicy;
+    for algo in [Algo::Ber, Algo::Ppo] {
+        let cfg = TrainConfig {
+            algo,
+            epochs: 3,
+            batch: 16,
+            warmup: 16,
+            updates_per_epoch: 5,
+            env: EnvConfig { elements: 32, steps_per_period: 20, time_limit: Qty("8 s".into()), ..EnvConfig::default() },
+            ..TrainConfig::default()
+        };
+        let mut t = Trainer::new(cfg, &instance()).unwrap();
+        while !t.finished() {
+            t.run_epoch();
+        }
+        let saved = Policy::from_store(&Store::from_bytes(&t.policy().to_bytes()).unwrap()).unwrap();
+        assert_eq!(saved.algo, algo.name());
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(1);
+        for _ in 0..20 {
+            let obs: Vec<f64> = (0..7).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let want = match &t.learner {
+                Learner::OffPolicy(r) => r.learner.act(&obs, false, &mut rng),
+                Learner::Ppo(p) => p.act(&obs, false, &mut rng),
+            };
+            // The environment's state: Δθ in rad and the biases in Pa.
+            let bm = saved.max_bias;
+            let state = [obs[0], obs[1], obs[2] * std::f64::consts::PI, obs[3] * bm, obs[4] * bm, obs[5] * bm, obs[6] * bm];
+            let got = saved.act_on(&state);
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() < 1e-12, "{algo:?}: {got:?} vs {want:?}");
+            }
+        }
+    }
+}
