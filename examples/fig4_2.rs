@@ -11,6 +11,16 @@ use snakec_rl::bitflip::Study;
 use std::fmt::Write;
 use std::time::Instant;
 
+/// One finished run: its game size, learner, seed, windowed returns by epoch, and
+/// (epoch, greedy success rate) at every test point.
+struct Run {
+    n: usize,
+    ber: bool,
+    returns: Vec<f64>,
+    tests: Vec<(usize, f64)>,
+    seed: u64,
+}
+
 fn arg<T: std::str::FromStr>(args: &[String], name: &str, default: T) -> T {
     args.iter().position(|a| a == name).and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(default)
 }
@@ -40,33 +50,34 @@ fn main() {
                 tests.last().map_or(0.0, |t| t.1),
                 t0.elapsed().as_secs_f64()
             );
-            (n, ber, seed, returns, tests)
+            Run { n, ber, returns, tests, seed }
         })
         .collect();
     let mut csv = String::from("n,algo,seed,epoch,test_success,train_return_window50\n");
-    for (n, ber, seed, returns, tests) in &results {
-        for (e, s) in tests {
-            writeln!(csv, "{n},{},{seed},{e},{s},{}", if *ber { "DQN+BER" } else { "DQN" }, returns[e - 1]).unwrap();
+    for r in &results {
+        for (e, s) in &r.tests {
+            writeln!(csv, "{},{},{},{e},{s},{}", r.n, if r.ber { "DQN+BER" } else { "DQN" }, r.seed, r.returns[e - 1])
+                .unwrap();
         }
     }
     std::fs::write(out.join("bitflip.csv"), csv).expect("bitflip.csv is written");
-    let series = |f: &dyn Fn(&(usize, bool, u64, Vec<f64>, Vec<(usize, f64)>)) -> Vec<(f64, f64)>| -> Vec<Series> {
+    let series = |f: &dyn Fn(&Run) -> Vec<(f64, f64)>| -> Vec<Series> {
         bits.iter()
             .flat_map(|&n| [false, true].map(|ber| (n, ber)))
             .map(|(n, ber)| Series {
                 label: format!("{} n={n}", if ber { "DQN+BER" } else { "DQN" }),
-                runs: results.iter().filter(|r| r.0 == n && r.1 == ber).map(f).collect(),
+                runs: results.iter().filter(|r| r.n == n && r.ber == ber).map(f).collect(),
             })
             .collect()
     };
     let panels = [
         Panel {
             y_label: "return (window 50)".into(),
-            series: series(&|r| r.4.iter().map(|(e, _)| (*e as f64, r.3[e - 1])).collect()),
+            series: series(&|r| r.tests.iter().map(|(e, _)| (*e as f64, r.returns[e - 1])).collect()),
         },
         Panel {
             y_label: "greedy success rate".into(),
-            series: series(&|r| r.4.iter().map(|(e, s)| (*e as f64, *s)).collect()),
+            series: series(&|r| r.tests.iter().map(|(e, s)| (*e as f64, *s)).collect()),
         },
     ];
     let title = format!("Fig 4.2 reproduced: bit flip, DQN vs DQN+BER, {seeds} seeds (BER stops after epoch 1000)");

@@ -57,7 +57,12 @@ fn an_interrupted_run_resumes_to_the_bytes_of_a_straight_run() {
         assert!(*x == y, "{name} differs between the straight and the resumed run");
     }
     // A run folder is scored by its policy, and Fig 4.9's paths are drawn beside.
-    let out = common::snakec().args(["evaluate"]).arg(a.join("run")).args(["--targets", "2", "--seeds", "0"]).output().unwrap();
+    let out = common::snakec()
+        .args(["evaluate"])
+        .arg(a.join("run"))
+        .args(["--targets", "2", "--seeds", "0"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("| nominal | BER |"));
     let csv = std::fs::read_to_string(a.join("run/evaluate.csv")).unwrap();

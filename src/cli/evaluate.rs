@@ -119,7 +119,11 @@ pub fn run(a: EvaluateArgs) -> Exit {
         }
     };
     let run_dir = a.file.is_dir();
-    let inst = match if run_dir { super::train::run_instance(&a.file) } else { checked_instance(&a.file, &a.design, "evaluated") } {
+    let inst = match if run_dir {
+        super::train::run_instance(&a.file)
+    } else {
+        checked_instance(&a.file, &a.design, "evaluated")
+    } {
         Ok(i) => i,
         Err(exit) => return exit,
     };
@@ -137,7 +141,7 @@ pub fn run(a: EvaluateArgs) -> Exit {
     } else {
         for &c in &a.controllers {
             let ctrl: Box<dyn Controller> = match c {
-                ControllerKind::Mpc => match Mpc::new(&inst, settings.clone(), &task) {
+                ControllerKind::Mpc => match Mpc::new(&inst, settings, &task) {
                     Ok(m) => Box::new(m),
                     Err(e) => return usage_error(e),
                 },
@@ -156,8 +160,9 @@ pub fn run(a: EvaluateArgs) -> Exit {
     for m in &plants {
         for (name, ctrl) in controllers.iter_mut() {
             let t0 = std::time::Instant::now();
-            let eps = evaluation::evaluate(&mut plant, ctrl.as_mut(), &targets, &a.seeds, *m, &|_| bar.inc(1), &|| true)
-                .expect("never stopped");
+            let eps =
+                evaluation::evaluate(&mut plant, ctrl.as_mut(), &targets, &a.seeds, *m, &|_| bar.inc(1), &|| true)
+                    .expect("never stopped");
             let wall = t0.elapsed().as_secs_f64();
             let steps: usize = eps.iter().map(|e| e.steps).sum();
             write_episodes(&mut csv, &m.label(), name, &a.seeds, &eps);
@@ -191,7 +196,8 @@ pub fn run(a: EvaluateArgs) -> Exit {
         let stem = a.file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "design".into());
         PathBuf::from(format!("{stem}-evaluate.csv"))
     });
-    let fig = out.with_file_name(format!("{}-fig4_9.svg", out.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default()));
+    let fig =
+        out.with_file_name(format!("{}-fig4_9.svg", out.file_stem().map(|s| s.to_string_lossy()).unwrap_or_default()));
     let mut files = vec![(&out, csv)];
     if run_dir {
         let (name, ctrl) = &mut controllers[0];

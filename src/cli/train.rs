@@ -280,7 +280,7 @@ pub fn run(a: TrainArgs) -> Exit {
         bar.set_message(format!("return {ret:.1}, success {:.0}%", 100.0 * wins));
         bar.set_position(r.epoch as u64);
         rows.push(log_row(&r));
-        if r.epoch % trainer.cfg.checkpoint_every == 0 || trainer.finished() {
+        if r.epoch.is_multiple_of(trainer.cfg.checkpoint_every) || trainer.finished() {
             if let Err(e) = save(&a.out, &name, &trainer, &rows) {
                 bar.abandon();
                 return usage_error(e);

@@ -152,7 +152,9 @@ pub fn paths(title: &str, runs: &[Path]) -> Result<String, String> {
                 .map(|k| std::f64::consts::TAU * k as f64 / 48.0)
                 .map(|a| (r.target.0 + r.radius * a.cos(), r.target.1 + r.radius * a.sin()))
                 .collect();
-            chart.draw_series(std::iter::once(PathElement::new(ring, colour.stroke_width(1)))).map_err(|e| e.to_string())?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(ring, colour.stroke_width(1))))
+                .map_err(|e| e.to_string())?;
         }
         chart.draw_series(std::iter::once(Circle::new((0.0, 0.0), 4, BLACK.filled()))).map_err(|e| e.to_string())?;
         chart

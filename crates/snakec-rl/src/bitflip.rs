@@ -175,7 +175,7 @@ impl Study {
         let (mut logs, mut tests) = (Vec::new(), Vec::new());
         while run.epoch < self.epochs {
             logs.push(run.run_epoch(&mut env).0);
-            if run.epoch % self.test_every == 0 {
+            if run.epoch.is_multiple_of(self.test_every) {
                 tests.push((run.epoch, self.test(&run)));
             }
         }

@@ -40,7 +40,7 @@ impl Qty {
         let q = parse_quantity(&self.0).map_err(|e| format!("`{field}` = \"{}\": {e:?}", self.0))?;
         if q.dim != dim {
             return Err(format!(
-                "`{field}` = \"{}\" should be {}, e.g. \"{}\"",
+                "`{field}` = \"{}\" should be {}, with a unit such as {}",
                 self.0,
                 dim.describe(),
                 dim.example_unit()

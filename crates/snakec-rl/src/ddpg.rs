@@ -197,12 +197,12 @@ mod tests {
         let obs = DMatrix::from_fn(4, 5, |_, _| rng.random_range(-1.0..1.0));
         let g = d.actor_gradient(&obs);
         let h = 1e-6;
-        for i in 0..d.actor.params.len() {
+        for (i, gi) in g.iter().enumerate() {
             let (mut up, mut down) = (d.clone(), d.clone());
             up.actor.params[i] += h;
             down.actor.params[i] -= h;
             let fd = (up.actor_loss(&obs) - down.actor_loss(&obs)) / (2.0 * h);
-            assert!((fd - g[i]).abs() < 1e-7 * (1.0 + fd.abs()), "parameter {i}: {fd} vs {}", g[i]);
+            assert!((fd - gi).abs() < 1e-7 * (1.0 + fd.abs()), "parameter {i}: {fd} vs {gi}");
         }
     }
 }

@@ -224,12 +224,12 @@ mod tests {
         let dx = net.backward(&tape, &c, &mut grad);
         let h = 1e-6;
         let mut worst: f64 = 0.0;
-        for i in 0..net.params.len() {
+        for (i, gi) in grad.iter().enumerate() {
             let (mut up, mut down) = (net.clone(), net.clone());
             up.params[i] += h;
             down.params[i] -= h;
             let fd = (loss(&up, &x, &c) - loss(&down, &x, &c)) / (2.0 * h);
-            worst = worst.max((fd - grad[i]).abs() / (1.0 + fd.abs()));
+            worst = worst.max((fd - gi).abs() / (1.0 + fd.abs()));
         }
         for i in 0..x.len() {
             let (mut up, mut down) = (x.clone(), x.clone());

@@ -39,7 +39,10 @@ impl Policy {
             if sizes.is_empty() {
                 sizes.push(i);
             } else if sizes.last() != Some(&i) {
-                return Err(format!("layers.{l}.weight takes {i} inputs after a layer of {}", sizes.last().unwrap_or(&0)));
+                return Err(format!(
+                    "layers.{l}.weight takes {i} inputs after a layer of {}",
+                    sizes.last().unwrap_or(&0)
+                ));
             }
             sizes.push(o);
             // Row-major (out × in) in the file; column-major in the network.
@@ -53,7 +56,12 @@ impl Policy {
         if sizes.len() < 2 {
             return Err("the policy file holds no layers".into());
         }
-        let net = Mlp { sizes, hidden: activation(s.get("hidden_activation")?)?, output: activation(s.get("output_activation")?)?, params };
+        let net = Mlp {
+            sizes,
+            hidden: activation(s.get("hidden_activation")?)?,
+            output: activation(s.get("output_activation")?)?,
+            params,
+        };
         Ok(Policy { net, algo: s.get("algo")?.to_string(), max_bias: s.parse("max_bias_pa")? })
     }
 

@@ -115,7 +115,12 @@ fn a_saved_policy_acts_as_the_trained_network() {
             batch: 16,
             warmup: 16,
             updates_per_epoch: 5,
-            env: EnvConfig { elements: 32, steps_per_period: 20, time_limit: Qty("8 s".into()), ..EnvConfig::default() },
+            env: EnvConfig {
+                elements: 32,
+                steps_per_period: 20,
+                time_limit: Qty("8 s".into()),
+                ..EnvConfig::default()
+            },
             ..TrainConfig::default()
         };
         let mut t = Trainer::new(cfg, &instance()).unwrap();
@@ -133,7 +138,8 @@ fn a_saved_policy_acts_as_the_trained_network() {
             };
             // The environment's state: Δθ in rad and the biases in Pa.
             let bm = saved.max_bias;
-            let state = [obs[0], obs[1], obs[2] * std::f64::consts::PI, obs[3] * bm, obs[4] * bm, obs[5] * bm, obs[6] * bm];
+            let state =
+                [obs[0], obs[1], obs[2] * std::f64::consts::PI, obs[3] * bm, obs[4] * bm, obs[5] * bm, obs[6] * bm];
             let got = saved.act_on(&state);
             for (g, w) in got.iter().zip(&want) {
                 assert!((g - w).abs() < 1e-12, "{algo:?}: {got:?} vs {want:?}");

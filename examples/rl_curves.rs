@@ -1,0 +1,111 @@
+//! The learning curves and the Table 4.1 rows of several `snakec train` runs: each
+//! algorithm's return, success rate, average distance and deflection by epoch (window
+//! of 50, mean ± one standard deviation over its seeds, as in Figs 4.6 and 4.8), and
+//! its `snakec evaluate` scores averaged over every episode of every seed.
+//!
+//! usage: cargo run --release --example rl_curves -- RUN... -o PREFIX
+//! writes PREFIX-curves.svg and PREFIX-table.md.
+
+use snakec_emit::learning_svg::{moving_average, svg, Panel, Series};
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::path::PathBuf;
+
+/// Table 4.1 as printed: (name, v_avg, distance, deflection, success %).
+const TABLE_4_1: [(&str, f64, f64, f64, f64); 4] = [
+    ("PPO", 0.0061, 0.6241, 0.4049, 64.44),
+    ("HER", 0.0080, 0.5202, 0.6702, 43.33),
+    ("DDPG", 0.0114, 0.3903, 0.3915, 61.11),
+    ("BER", 0.0169, 0.4002, 0.2920, 100.0),
+];
+
+fn field<'a>(config: &'a str, key: &str) -> &'a str {
+    config.lines().find_map(|l| l.strip_prefix(&format!("{key} = "))).unwrap_or("?").trim_matches('"')
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let o = args.iter().position(|a| a == "-o").expect("-o PREFIX");
+    let prefix = PathBuf::from(&args[o + 1]);
+    let runs: Vec<PathBuf> =
+        args.iter().enumerate().filter(|(i, _)| *i != o && *i != o + 1).map(|(_, a)| a.into()).collect();
+    // algo → per seed: log columns (epoch, return, success, distance, deflection).
+    let mut logs: BTreeMap<String, Vec<Vec<[f64; 5]>>> = BTreeMap::new();
+    // algo → evaluation episodes (success, v_avg, distance, deflection).
+    let mut evals: BTreeMap<String, Vec<[f64; 4]>> = BTreeMap::new();
+    let mut task = String::new();
+    for r in &runs {
+        let Ok(config) = std::fs::read_to_string(r.join("config.toml")) else { continue };
+        let algo = field(&config, "algo").to_uppercase();
+        task = field(&config, "task").to_string();
+        let log = std::fs::read_to_string(r.join("log.csv")).unwrap_or_default();
+        let rows: Vec<[f64; 5]> = log
+            .lines()
+            .skip(1)
+            .filter_map(|l| {
+                let v: Vec<f64> = l.split(',').filter_map(|x| x.parse().ok()).collect();
+                (v.len() == 9).then(|| [v[0], v[1], v[2], v[7], v[8]])
+            })
+            .collect();
+        logs.entry(algo.clone()).or_default().push(rows);
+        if let Ok(csv) = std::fs::read_to_string(r.join("evaluate.csv")) {
+            for l in csv.lines().skip(1) {
+                let v: Vec<&str> = l.split(',').collect();
+                let num = |i: usize| v.get(i).and_then(|x| x.parse::<f64>().ok()).unwrap_or(f64::NAN);
+                evals.entry(algo.clone()).or_default().push([num(5), num(7), num(8), num(9)]);
+            }
+        }
+    }
+    let panel = |k: usize, label: &str| Panel {
+        y_label: label.into(),
+        series: logs
+            .iter()
+            .map(|(algo, seeds)| Series {
+                label: format!("{algo} ({} seeds)", seeds.len()),
+                runs: seeds
+                    .iter()
+                    .map(|rows| {
+                        let ys = moving_average(&rows.iter().map(|c| c[k]).collect::<Vec<_>>(), 50);
+                        rows.iter().map(|c| c[0]).zip(ys).collect()
+                    })
+                    .collect(),
+            })
+            .collect(),
+    };
+    let panels = [
+        panel(1, "return"),
+        panel(2, "success rate"),
+        panel(3, "average distance (m/m)"),
+        panel(4, "average deflection (rad)"),
+    ];
+    let title = format!("snakec train on nav2023, {task} target(s): window of 50 epochs, mean ± sd over seeds");
+    let curves = prefix.with_file_name(format!("{}-curves.svg", prefix.file_name().unwrap().to_string_lossy()));
+    if let Some(d) = curves.parent() {
+        std::fs::create_dir_all(d).expect("the output folder can be made");
+    }
+    std::fs::write(&curves, svg(&title, "epoch", &panels).expect("the curves render")).expect("the curves are written");
+    let mut t = String::from(
+        "| algorithm | runs | episodes | success (%) | v_avg (m/s) | distance (m/m) | deflection (rad) | Table 4.1 success (%) | Table 4.1 v_avg (m/s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for (algo, eps) in &evals {
+        let n = eps.len() as f64;
+        let mean = |k: usize| eps.iter().map(|e| e[k]).sum::<f64>() / n;
+        let paper =
+            TABLE_4_1.iter().find(|p| p.0 == algo).map_or("| |".into(), |p| format!("| {:.2} | {:.4} |", p.4, p.1));
+        writeln!(
+            t,
+            "| {algo} | {} | {} | {:.2} | {:.4} | {:.4} | {:.4} {paper}",
+            logs.get(algo).map_or(0, Vec::len),
+            eps.len(),
+            100.0 * mean(0),
+            mean(1),
+            mean(2),
+            mean(3)
+        )
+        .unwrap();
+    }
+    let table = prefix.with_file_name(format!("{}-table.md", prefix.file_name().unwrap().to_string_lossy()));
+    std::fs::write(&table, &t).expect("the table is written");
+    print!("{t}");
+    eprintln!("wrote {} and {}", curves.display(), table.display());
+}

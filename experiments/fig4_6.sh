@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Fig 4.6 (the fixed target (0, 0.5 m)) and Table 4.1 (random targets): trains the four
+# learners with `snakec train` for each seed, then scores every run with `snakec
+# evaluate RUN` and draws the learning curves of each task (examples/rl_curves.rs).
+# Runs already in runs/ are resumed, so the script can be restarted after a stop.
+# usage: experiments/fig4_6.sh [TASK=fixed|random] [EPOCHS] [SEEDS] [JOBS]
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+TASK=${1:-fixed}
+EPOCHS=${2:-10000}
+SEEDS=${3:-"0 1 2"}
+JOBS=${4:-2}
+cargo build --release --bin snakec --example rl_curves
+S=target/release/snakec
+mkdir -p runs
+one() {
+  local algo=$1 seed=$2 dir=runs/$TASK-$1-$2
+  if [ -f "$dir/checkpoint.safetensors" ]; then
+    "$S" train --resume --epochs "$EPOCHS" -o "$dir"
+  else
+    "$S" train designs/nav2023.toml --algo "$algo" --task "$TASK" --epochs "$EPOCHS" --seed "$seed" -o "$dir"
+  fi
+  "$S" evaluate "$dir" --targets 50 --seeds 0 --markdown "$dir/evaluate.md" > /dev/null
+}
+export -f one
+export S TASK EPOCHS
+for seed in $SEEDS; do for algo in ber ddpg her ppo; do echo "$algo $seed"; done; done |
+  xargs -P "$JOBS" -L 1 bash -c 'one "$0" "$1"'
+target/release/examples/rl_curves runs/"$TASK"-* -o "docs/rl/$TASK"
