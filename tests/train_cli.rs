@@ -93,7 +93,7 @@ fn a_run_folder_is_not_overwritten() {
     // --resume may extend the run, not change how it learns.
     let out = common::snakec().args(["train", "--resume", "--algo", "ppo", "-o"]).arg(d.join("run")).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("only --epochs and --checkpoint-every may change"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("only the epochs and the checkpoint interval may change"));
     let _ = std::fs::remove_dir_all(d);
 }
 

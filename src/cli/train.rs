@@ -10,11 +10,11 @@
 
 use super::staged::Staged;
 use super::{load_sources, print_diagnostics, progress_bar, usage_error, DesignOpts, Exit};
-use snakec_emit::learning_svg::{moving_average, svg, Panel, Series};
-use snakec_rl::config::{Algo, TrainConfig};
+use snakec_emit::training;
+use snakec_rl::config::{Algo, Flags, TrainConfig};
 use snakec_rl::nav::Targets;
 use snakec_rl::store::Store;
-use snakec_rl::train::{Record, Trainer};
+use snakec_rl::train::Trainer;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -94,88 +94,34 @@ pub fn run_instance(dir: &Path) -> Result<snakec_core::model::Instance, Exit> {
     super::navigate::checked_instance(&dir.join("design.toml"), &opts, "trained")
 }
 
-fn apply_flags(cfg: &mut TrainConfig, a: &TrainArgs) {
-    if let Some(x) = a.algo {
-        cfg.algo = match x {
-            AlgoArg::Ber => Algo::Ber,
-            AlgoArg::Ddpg => Algo::Ddpg,
-            AlgoArg::Her => Algo::Her,
-            AlgoArg::Ppo => Algo::Ppo,
-        };
-    }
-    if let Some(t) = a.task {
-        cfg.task = match t {
-            TaskArg::Fixed => Targets::Fixed,
-            TaskArg::Random => Targets::Random,
-        };
-    }
-    cfg.epochs = a.epochs.unwrap_or(cfg.epochs);
-    cfg.seed = a.seed.unwrap_or(cfg.seed);
-    cfg.checkpoint_every = a.checkpoint_every.unwrap_or(cfg.checkpoint_every);
-    cfg.env.elements = a.elements.unwrap_or(cfg.env.elements);
-    cfg.env.steps_per_period = a.steps_per_period.unwrap_or(cfg.env.steps_per_period);
-}
-
-const LOG_HEADER: &str = "epoch,return,success,steps,p_b,backward,critic_loss,distance,deflection";
-
-fn log_row(r: &Record) -> String {
-    format!(
-        "{},{},{},{},{},{},{},{},{}",
-        r.epoch, r.ret, r.success as u8, r.steps, r.p_b, r.backward as u8, r.loss, r.distance, r.deflection
-    )
-}
-
-/// The log's numeric columns (return, success, distance, deflection) by epoch.
-fn curve_columns(rows: &[String]) -> Vec<[f64; 5]> {
-    rows.iter()
-        .filter_map(|r| {
-            let v: Vec<f64> = r.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
-            (v.len() == 9).then(|| [v[0], v[1], v[2], v[7], v[8]])
-        })
-        .collect()
-}
-
-fn curves(name: &str, cfg: &TrainConfig, rows: &[String]) -> Result<String, String> {
-    let cols = curve_columns(rows);
-    let epochs: Vec<f64> = cols.iter().map(|c| c[0]).collect();
-    let panel = |k: usize, label: &str| {
-        let ys = moving_average(&cols.iter().map(|c| c[k]).collect::<Vec<_>>(), 50);
-        Panel {
-            y_label: label.into(),
-            series: vec![Series {
-                label: cfg.algo.name().into(),
-                runs: vec![epochs.iter().copied().zip(ys).collect()],
-            }],
+impl TrainArgs {
+    fn flags(&self) -> Flags {
+        Flags {
+            algo: self.algo.map(|x| match x {
+                AlgoArg::Ber => Algo::Ber,
+                AlgoArg::Ddpg => Algo::Ddpg,
+                AlgoArg::Her => Algo::Her,
+                AlgoArg::Ppo => Algo::Ppo,
+            }),
+            task: self.task.map(|t| match t {
+                TaskArg::Fixed => Targets::Fixed,
+                TaskArg::Random => Targets::Random,
+            }),
+            epochs: self.epochs,
+            seed: self.seed,
+            checkpoint_every: self.checkpoint_every,
+            elements: self.elements,
+            steps_per_period: self.steps_per_period,
         }
-    };
-    let task = match cfg.task {
-        Targets::Fixed => "fixed target",
-        Targets::Random => "random targets",
-    };
-    svg(
-        &format!("{name}: {} on the {task}, seed {} (window of 50 epochs)", cfg.algo.name(), cfg.seed),
-        "epoch",
-        &[
-            panel(1, "return"),
-            panel(2, "success rate"),
-            panel(3, "average distance (m/m)"),
-            panel(4, "average deflection (rad)"),
-        ],
-    )
+    }
 }
 
-/// Writes the checkpoint and everything that goes with it.
+/// Writes the state files of the run folder.
 fn save(dir: &Path, name: &str, t: &Trainer, rows: &[String]) -> Result<(), String> {
-    let mut log = String::from(LOG_HEADER);
-    log.push('\n');
-    for r in rows {
-        log.push_str(r);
-        log.push('\n');
+    for (file, bytes) in training::state(name, t, rows)? {
+        put(&dir.join(file), &bytes)?;
     }
-    put(&dir.join("checkpoint.safetensors"), &t.checkpoint().to_bytes())?;
-    put(&dir.join("policy.safetensors"), &t.policy().to_bytes())?;
-    put(&dir.join("log.csv"), log.as_bytes())?;
-    put(&dir.join("curves.svg"), curves(name, &t.cfg, rows)?.as_bytes())
+    Ok(())
 }
 
 /// Starts a run: checks the design and the settings, and writes the folder's inputs.
@@ -195,7 +141,7 @@ fn start(a: &TrainArgs) -> Result<(Trainer, Vec<String>), Exit> {
             .map_err(usage_error)?,
         None => TrainConfig::default(),
     };
-    apply_flags(&mut cfg, a);
+    a.flags().apply(&mut cfg);
     cfg.check().map_err(usage_error)?;
     let (sources, id, overrides) = load_sources(file, &a.design).map_err(usage_error)?;
     let (inst, diags) = snakec_core::check(&sources, id, &overrides);
@@ -206,14 +152,9 @@ fn start(a: &TrainArgs) -> Result<(Trainer, Vec<String>), Exit> {
     };
     let trainer = Trainer::new(cfg, &inst).map_err(usage_error)?;
     std::fs::create_dir_all(&a.out).map_err(|e| usage_error(format!("cannot create {}: {e}", a.out.display())))?;
-    let info = serde_json::json!({ "design": file.display().to_string(), "set": a.design.set });
-    let inputs = [
-        ("config.toml", trainer.cfg.to_toml()),
-        ("design.toml", read(file).map_err(usage_error)?),
-        ("run.json", serde_json::to_string_pretty(&info).expect("json")),
-    ];
-    for (name, text) in inputs {
-        put(&a.out.join(name), text.as_bytes()).map_err(usage_error)?;
+    let text = read(file).map_err(usage_error)?;
+    for (name, bytes) in training::inputs(&trainer, &file.display().to_string(), &text, &a.design.set) {
+        put(&a.out.join(name), &bytes).map_err(usage_error)?;
     }
     Ok((trainer, Vec::new()))
 }
@@ -224,14 +165,9 @@ fn resume(a: &TrainArgs) -> Result<(Trainer, Vec<String>), Exit> {
     let mut cfg = read(&dir.join("config.toml"))
         .and_then(|t| TrainConfig::from_toml(&t).map_err(|e| format!("{}: {e}", dir.join("config.toml").display())))
         .map_err(usage_error)?;
-    let before = cfg.clone();
-    apply_flags(&mut cfg, a);
-    let kept = TrainConfig { epochs: before.epochs, checkpoint_every: before.checkpoint_every, ..cfg.clone() };
-    if kept != before {
-        return Err(usage_error(
-            "--resume continues the run as configured: only --epochs and --checkpoint-every may change",
-        ));
-    }
+    a.flags()
+        .apply_to_resumed(&mut cfg)
+        .map_err(|e| usage_error(format!("--resume: {e} (--epochs, --checkpoint-every)")))?;
     let inst = run_instance(dir)?;
     let bytes = std::fs::read(dir.join("checkpoint.safetensors"))
         .map_err(|e| usage_error(format!("cannot read {}: {e}", dir.join("checkpoint.safetensors").display())))?;
@@ -279,7 +215,7 @@ pub fn run(a: TrainArgs) -> Exit {
         let wins = window.iter().filter(|w| w.1).count() as f64 / n;
         bar.set_message(format!("return {ret:.1}, success {:.0}%", 100.0 * wins));
         bar.set_position(r.epoch as u64);
-        rows.push(log_row(&r));
+        rows.push(training::log_row(&r));
         if r.epoch.is_multiple_of(trainer.cfg.checkpoint_every) || trainer.finished() {
             if let Err(e) = save(&a.out, &name, &trainer, &rows) {
                 bar.abandon();

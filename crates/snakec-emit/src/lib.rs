@@ -25,6 +25,7 @@ pub mod plots;
 pub mod report;
 pub mod simulation;
 pub mod telemetry_svg;
+pub mod training;
 pub mod urdf;
 pub mod waveforms_svg;
 

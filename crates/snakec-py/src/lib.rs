@@ -12,7 +12,8 @@
 //! - [`planning`]: the model-predictive planner to a target, and the Table 4.1
 //!   evaluation of controllers;
 //! - [`arm_reach`]: the cable arm's reaching task;
-//! - [`render`]: top-down RGB frames of the bodies.
+//! - [`render`]: top-down RGB frames of the bodies;
+//! - [`training`]: `snakec train`'s runs, in slices of epochs.
 
 mod api;
 mod arm_reach;
@@ -21,6 +22,7 @@ mod navigation;
 mod planning;
 mod render;
 mod sweep;
+mod training;
 
 use pyo3::prelude::*;
 
@@ -49,5 +51,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(planning::navigate, m)?)?;
     m.add_function(wrap_pyfunction!(planning::evaluate, m)?)?;
     m.add_class::<arm_reach::ArmReach>()?;
+    m.add_class::<training::Training>()?;
     Ok(())
 }

@@ -141,6 +141,67 @@ impl Default for TrainConfig {
     }
 }
 
+/// Settings given beside a config (the CLI's flags, the Python keywords), which
+/// replace the config's.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Flags {
+    pub algo: Option<Algo>,
+    pub task: Option<Targets>,
+    pub epochs: Option<usize>,
+    pub seed: Option<u64>,
+    pub checkpoint_every: Option<usize>,
+    pub elements: Option<usize>,
+    pub steps_per_period: Option<usize>,
+}
+
+impl Flags {
+    pub fn apply(&self, cfg: &mut TrainConfig) {
+        cfg.algo = self.algo.unwrap_or(cfg.algo);
+        cfg.task = self.task.unwrap_or(cfg.task);
+        cfg.epochs = self.epochs.unwrap_or(cfg.epochs);
+        cfg.seed = self.seed.unwrap_or(cfg.seed);
+        cfg.checkpoint_every = self.checkpoint_every.unwrap_or(cfg.checkpoint_every);
+        cfg.env.elements = self.elements.unwrap_or(cfg.env.elements);
+        cfg.env.steps_per_period = self.steps_per_period.unwrap_or(cfg.env.steps_per_period);
+    }
+
+    /// A resumed run continues as configured: only its length and checkpoint interval
+    /// may change.
+    pub fn apply_to_resumed(&self, cfg: &mut TrainConfig) -> Result<(), String> {
+        let before = cfg.clone();
+        self.apply(cfg);
+        let kept = TrainConfig { epochs: before.epochs, checkpoint_every: before.checkpoint_every, ..cfg.clone() };
+        if kept != before {
+            return Err(
+                "a resumed run continues as configured: only the epochs and the checkpoint interval may change".into(),
+            );
+        }
+        cfg.check()
+    }
+}
+
+impl Algo {
+    pub fn from_name(name: &str) -> Result<Algo, String> {
+        match name {
+            "ber" => Ok(Algo::Ber),
+            "ddpg" => Ok(Algo::Ddpg),
+            "her" => Ok(Algo::Her),
+            "ppo" => Ok(Algo::Ppo),
+            other => Err(format!("algo {other:?} is not one of ber, ddpg, her, ppo")),
+        }
+    }
+}
+
+impl Targets {
+    pub fn from_name(name: &str) -> Result<Targets, String> {
+        match name {
+            "fixed" => Ok(Targets::Fixed),
+            "random" => Ok(Targets::Random),
+            other => Err(format!("task {other:?} is not fixed or random")),
+        }
+    }
+}
+
 impl TrainConfig {
     pub fn from_toml(text: &str) -> Result<TrainConfig, String> {
         let cfg: TrainConfig = toml::from_str(text).map_err(|e| e.to_string())?;
