@@ -201,24 +201,17 @@ impl TwistPart {
 pub fn encapsulating_radius_of(b: &BendPart, t: &TwistPart, r: f64) -> f64 {
     let BendPart { st, ct, px, py, mx, my } = *b;
     let TwistPart { sg, cg } = *t;
-    let (mut ax, mut ay, mut az) = (ct * sg, st * sg, st * cg);
-    let mut w = ct * cg;
+    // Selects instead of branches, so that a loop over many points vectorizes; the
+    // arithmetic and its order are unchanged.
+    let (ax, ay, az) = (ct * sg, st * sg, st * cg);
+    let w = ct * cg;
     let sv = (ax * ax + ay * ay + az * az).sqrt();
-    if sv < 1e-15 {
-        // A straight robot lies on its axis.
-        return r;
-    }
     let inv = 1.0 / sv;
-    ax *= inv;
-    ay *= inv;
-    az *= inv;
+    let (ax, ay, az) = (ax * inv, ay * inv, az * inv);
     // ω/2 in [0, π/2]: flip the axis when cos(ω/2) < 0.
-    if w < 0.0 {
-        w = -w;
-        ax = -ax;
-        ay = -ay;
-        az = -az;
-    }
+    let flip = w < 0.0;
+    let w = if flip { -w } else { w };
+    let (ax, ay, az) = if flip { (-ax, -ay, -az) } else { (ax, ay, az) };
     let cot = w * inv;
     let d = ax * px + ay * py;
     let (qx, qy, qz) = (px - d * ax, py - d * ay, -d * az);
@@ -227,7 +220,74 @@ pub fn encapsulating_radius_of(b: &BendPart, t: &TwistPart, r: f64) -> f64 {
     let (ex, ey, ez) = (mx - ox, my - oy, -oz);
     let t = ex * ax + ey * ay + ez * az;
     let (fx, fy, fz) = (ex - t * ax, ey - t * ay, ez - t * az);
-    (fx * fx + fy * fy + fz * fz).sqrt() + r
+    let radius = (fx * fx + fy * fy + fz * fz).sqrt() + r;
+    // A straight robot lies on its axis.
+    if sv < 1e-15 {
+        r
+    } else {
+        radius
+    }
+}
+
+/// The twist parts of many twist values as two columns, so that
+/// [`encapsulating_radii_over_twists`] reads them as vectors.
+#[derive(Clone, Debug, Default)]
+pub struct TwistParts {
+    sg: Vec<f64>,
+    cg: Vec<f64>,
+}
+
+impl TwistParts {
+    pub fn new(gammas: impl Iterator<Item = f64>) -> TwistParts {
+        let mut out = TwistParts::default();
+        for g in gammas {
+            let p = TwistPart::new(g);
+            out.sg.push(p.sg);
+            out.cg.push(p.cg);
+        }
+        out
+    }
+
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> TwistPart {
+        TwistPart { sg: self.sg[i], cg: self.cg[i] }
+    }
+}
+
+/// [`encapsulating_radius_of`] at one bend and the twists `first..first + out.len()`
+/// of `twists`, into `out`: one sweep row's run, as a tight loop. On a CPU with AVX the
+/// loop takes four points at a time instead of two; the operations are the same (no
+/// fused multiply-adds), so are the bits.
+pub fn encapsulating_radii_over_twists(b: &BendPart, twists: &TwistParts, first: usize, r: f64, out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, as just checked.
+        return unsafe { radii_over_twists_avx(b, twists, first, r, out) };
+    }
+    radii_over_twists(b, twists, first, r, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn radii_over_twists_avx(b: &BendPart, twists: &TwistParts, first: usize, r: f64, out: &mut [f64]) {
+    radii_over_twists(b, twists, first, r, out)
+}
+
+#[inline(always)]
+fn radii_over_twists(b: &BendPart, twists: &TwistParts, first: usize, r: f64, out: &mut [f64]) {
+    let n = out.len();
+    let (sg, cg) = (&twists.sg[first..first + n], &twists.cg[first..first + n]);
+    for ((o, &sg), &cg) in out.iter_mut().zip(sg).zip(cg) {
+        *o = encapsulating_radius_of(b, &TwistPart { sg, cg }, r);
+    }
+}
+
+/// [`encapsulating_radius_of`] at one twist and the bends `first..first + out.len()` of
+/// `bends`, into `out`.
+pub fn encapsulating_radii_over_bends(bends: &[BendPart], first: usize, t: &TwistPart, r: f64, out: &mut [f64]) {
+    for (o, b) in out.iter_mut().zip(&bends[first..]) {
+        *o = encapsulating_radius_of(b, t, r);
+    }
 }
 
 /// Axial length of one full turn of the spiral.

@@ -46,6 +46,15 @@ impl Axis {
         self.start + self.step * i as f64
     }
 
+    /// Whether a value is in the field's range from the design language.
+    #[inline]
+    fn in_range(&self, v: f64) -> bool {
+        match self.kind {
+            FieldKind::Num(r) | FieldKind::Qty(_, r) => r.contains(v),
+            FieldKind::Int | FieldKind::Word(_) => true,
+        }
+    }
+
     /// The field's SI unit (`rad`, `m`, ...), the unit of its column; `1` for plain
     /// and whole numbers.
     pub fn si_unit(&self) -> String {
@@ -586,6 +595,9 @@ pub struct Plan {
     gated_axes: u64,
     /// The encapsulating radius from per-value tables, when bend or twist is varied.
     radius: Option<RadiusKernel>,
+    /// When the last axis can be evaluated in runs ([`Plan::evaluate_runs`]): whether
+    /// each of its values is in its field's range.
+    runs: Option<Vec<bool>>,
 }
 
 /// A check that can refuse a point, and the bit mask of the axes its verdict reads
@@ -610,8 +622,8 @@ fn axis_bit(k: usize) -> u64 {
 struct RadiusKernel {
     /// The bend axis and the part of each of its values (at the design's section length).
     bend: Option<(usize, Vec<spiral::BendPart>)>,
-    /// The twist axis and the part of each of its signed values.
-    twist: Option<(usize, Vec<spiral::TwistPart>)>,
+    /// The twist axis and the parts of its signed values, as columns.
+    twist: Option<(usize, spiral::TwistParts)>,
 }
 
 impl RadiusKernel {
@@ -635,7 +647,7 @@ impl RadiusKernel {
         let left = spiral::signed_twist(s) < 0.0;
         let twist = axis("spiral.twist").map(|k| {
             let a = &axes[k];
-            (k, (0..a.count).map(|i| spiral::TwistPart::new(if left { -a.value(i) } else { a.value(i) })).collect())
+            (k, spiral::TwistParts::new((0..a.count).map(|i| if left { -a.value(i) } else { a.value(i) })))
         });
         (bend.is_some() || twist.is_some()).then_some(RadiusKernel { bend, twist })
     }
@@ -649,10 +661,49 @@ impl RadiusKernel {
             None => spiral::BendPart::new(d.waveform.bend.unwrap_or(0.0), s.section_length),
         };
         let t = match &self.twist {
-            Some((k, t)) => t[idx[*k]],
+            Some((k, t)) => t.get(idx[*k]),
             None => spiral::TwistPart::new(spiral::signed_twist(s)),
         };
         Some(spiral::encapsulating_radius_of(&b, &t, s.radius))
+    }
+
+    /// Whether [`Self::along`] can run over axis `k`: it has a table.
+    fn tabulates(&self, k: usize) -> bool {
+        self.bend.as_ref().is_some_and(|b| b.0 == k) || self.twist.as_ref().is_some_and(|t| t.0 == k)
+    }
+
+    /// The radii of the points whose axis `k` takes the indices `first..first +
+    /// out.len()`, the other axes at `idx` (their values set in `d`): [`Self::at`] at
+    /// each, as one loop over axis `k`'s table.
+    #[inline]
+    fn along(&self, d: &Design, idx: &[usize], k: usize, first: usize, out: &mut [f64]) {
+        let Body::Spiral(s) = &d.body else {
+            out.fill(f64::NAN);
+            return;
+        };
+        match (&self.bend, &self.twist) {
+            (Some((kb, bends)), twist) if *kb == k => {
+                let t = match twist {
+                    Some((kt, t)) => t.get(idx[*kt]),
+                    None => spiral::TwistPart::new(spiral::signed_twist(s)),
+                };
+                spiral::encapsulating_radii_over_bends(bends, first, &t, s.radius, out);
+            }
+            (bend, Some((kt, twists))) if *kt == k => {
+                let b = match bend {
+                    Some((kb, t)) => t[idx[*kb]],
+                    None => spiral::BendPart::new(d.waveform.bend.unwrap_or(0.0), s.section_length),
+                };
+                spiral::encapsulating_radii_over_twists(&b, twists, first, s.radius, out);
+            }
+            _ => {
+                let mut at = idx.to_vec();
+                for (i, o) in out.iter_mut().enumerate() {
+                    at[k] = first + i;
+                    *o = self.at(d, &at).unwrap_or(f64::NAN);
+                }
+            }
+        }
     }
 }
 
@@ -714,7 +765,19 @@ impl Plan {
         let gated_axes = gates.iter().fold(0, |m, g| m | g.axes);
         let radius =
             if metrics.contains(&Metric::EncapsulatingRadius) { RadiusKernel::new(&base, &axes) } else { None };
-        Plan { base, axes, metrics, sources, file, overrides, fast, labels, gates, gated_axes, radius }
+        // Runs along the last axis need every metric from a table over it, and no
+        // check that reads it (so that a run's verdict is that of its first point).
+        let inner = axes.len().wrapping_sub(1);
+        let runs = (fast
+            && !axes.is_empty()
+            && gated_axes & axis_bit(inner) == 0
+            && metrics.iter().all(|&m| m == Metric::EncapsulatingRadius)
+            && radius.as_ref().is_some_and(|k| k.tabulates(inner)))
+        .then(|| {
+            let a = &axes[inner];
+            (0..a.count).map(|i| a.in_range(a.value(i))).collect()
+        });
+        Plan { base, axes, metrics, sources, file, overrides, fast, labels, gates, gated_axes, radius, runs }
     }
 
     /// Sends every point through the design reader, as `--set` does; for checking the
@@ -769,7 +832,7 @@ impl Plan {
         out.reserve((range.end - range.start) as usize * (2 + 20 * (self.axes.len() + self.metrics.len())));
         let (na, nm) = (self.axes.len(), self.metrics.len());
         let mut buf = zmij::Buffer::new();
-        self.evaluate(range, first_error, |b, n| {
+        self.evaluate(range, first_error, true, |b, _, n| {
             // A point that `check` would refuse has no row: a sweep never answers there.
             for r in (0..n).filter(|&r| b.valid[r]) {
                 for k in 0..na {
@@ -814,7 +877,7 @@ impl Plan {
                     return None;
                 }
                 let mut t = Table::empty(width);
-                self.table_into(r, &mut t, None);
+                self.table_into(r, &mut t, None, true);
                 Some(t)
             })
             .collect();
@@ -823,6 +886,9 @@ impl Plan {
             let part = part?;
             for (all, c) in table.columns.iter_mut().zip(part.columns) {
                 all.extend_from_slice(&c);
+            }
+            for run in part.runs {
+                table.push_run(run.0, run.1);
             }
             table.stats.points += part.stats.points;
             table.stats.invalid += part.stats.invalid;
@@ -847,22 +913,43 @@ impl Plan {
 
     /// Evaluates rows `range` into `t`'s columns (emptied first), as [`Self::table`]
     /// does but on this thread, with every point's grid and metric values appended to
-    /// `sink` when given, as [`Self::rows`] does.
-    fn table_into(&self, range: std::ops::Range<u64>, t: &mut Table, mut sink: Option<&mut Vec<f64>>) {
+    /// `sink` when given, as [`Self::rows`] does. Without `values`, the varied fields'
+    /// columns stay empty (`t.runs` says which grid points the rows are).
+    fn table_into(&self, range: std::ops::Range<u64>, t: &mut Table, mut sink: Option<&mut Vec<f64>>, values: bool) {
         let (na, nm) = (self.axes.len(), self.metrics.len());
-        for c in t.columns.iter_mut() {
+        for (k, c) in t.columns.iter_mut().enumerate() {
             c.clear();
-            c.reserve((range.end - range.start) as usize);
+            if values || k >= na {
+                c.reserve((range.end - range.start) as usize);
+            }
         }
+        t.runs.clear();
         t.first_error = None;
-        t.stats = self.evaluate(range, &mut t.first_error, |b, n| {
-            let (vals, metrics) = t.columns.split_at_mut(na);
-            for r in (0..n).filter(|&r| b.valid[r]) {
-                for (col, &v) in vals.iter_mut().zip(&b.vals[r * na..(r + 1) * na]) {
-                    col.push(v);
+        let runs = &mut t.runs;
+        let columns = &mut t.columns;
+        let grid = values || sink.is_some();
+        t.stats = self.evaluate(range, &mut t.first_error, grid, |b, row, n| {
+            let (vals, metrics) = columns.split_at_mut(na);
+            if nm == 1 && b.valid[..n].iter().all(|&v| v) {
+                // The common case: one metric, every point valid.
+                metrics[0].extend_from_slice(&b.metrics[..n]);
+                if values {
+                    for (k, col) in vals.iter_mut().enumerate() {
+                        col.extend((0..n).map(|r| b.vals[r * na + k]));
+                    }
                 }
-                for (col, &v) in metrics.iter_mut().zip(&b.metrics[r * nm..(r + 1) * nm]) {
-                    col.push(v);
+                push_run(runs, row, n as u32);
+            } else {
+                for r in (0..n).filter(|&r| b.valid[r]) {
+                    if values {
+                        for (col, &v) in vals.iter_mut().zip(&b.vals[r * na..(r + 1) * na]) {
+                            col.push(v);
+                        }
+                    }
+                    for (col, &v) in metrics.iter_mut().zip(&b.metrics[r * nm..(r + 1) * nm]) {
+                        col.push(v);
+                    }
+                    push_run(runs, row + r as u64, 1);
                 }
             }
             if let Some(s) = sink.as_deref_mut() {
@@ -890,23 +977,23 @@ impl Plan {
     /// Validates and evaluates rows `range` in blocks, handing each block and its
     /// length to `each`. Points are validated and evaluated a block at a time, so that
     /// the model's arithmetic of neighbouring points can overlap in the CPU.
+    /// Without `grid`, a block's `idx` and `vals` may be left unset.
     fn evaluate(
         &self,
         range: std::ops::Range<u64>,
         first_error: &mut Option<Vec<Diagnostic>>,
-        mut each: impl FnMut(&Block, usize),
+        grid: bool,
+        mut each: impl FnMut(&Block, u64, usize),
     ) -> Stats {
+        if let (true, Some(inner_ok)) = (self.fast, &self.runs) {
+            return self.evaluate_runs(inner_ok, range, first_error, grid, each);
+        }
         let (na, nm) = (self.axes.len(), self.metrics.len());
         let mut stats = Stats::default();
         let mut design = self.base.clone();
         let mut idx = vec![0usize; na];
         let mut vals = vec![0.0f64; na];
-        let mut b = Block {
-            idx: vec![0; BLOCK * na],
-            vals: vec![0.0; BLOCK * na],
-            metrics: vec![0.0; BLOCK * nm],
-            valid: [false; BLOCK],
-        };
+        let mut b = Block::new(na, nm);
         let mut diags = Vec::new();
         // Each gate's last verdict (true: refused), until an axis it reads moves, and
         // theirs together.
@@ -975,7 +1062,115 @@ impl Plan {
                     }
                 }
             }
-            each(&b, n);
+            each(&b, row, n);
+            stats.points += n as u64;
+            row += n as u64;
+        }
+        stats
+    }
+
+    /// [`Self::evaluate`] in runs along the last axis (when [`Plan::runs`] allows it,
+    /// with `inner_ok` its values' range verdicts): the points of a run share the other
+    /// axes' values and so the checks' verdict, which is found once per run, and the
+    /// metric is one loop over the last axis's table. The same rows, bit for bit.
+    fn evaluate_runs(
+        &self,
+        inner_ok: &[bool],
+        range: std::ops::Range<u64>,
+        first_error: &mut Option<Vec<Diagnostic>>,
+        grid: bool,
+        mut each: impl FnMut(&Block, u64, usize),
+    ) -> Stats {
+        let (na, nm) = (self.axes.len(), self.metrics.len());
+        let inner = na - 1;
+        let axis = &self.axes[inner];
+        let Some(kernel) = &self.radius else { unreachable!("runs need the radius tables") };
+        let mut stats = Stats::default();
+        let mut design = self.base.clone();
+        let mut idx = vec![0usize; na];
+        let mut vals = vec![0.0f64; na];
+        let mut b = Block::new(na, nm);
+        let mut scratch = vec![0.0f64; BLOCK];
+        let mut diags = Vec::new();
+        let mut verdicts = Verdicts { each: vec![None; self.gates.len()], all: None };
+        let mut moved = !0u64;
+        // Whether the other axes' values and the checks accept the current run; `None`
+        // when a new run starts.
+        let mut run_ok: Option<bool> = None;
+        self.coords(range.start, &mut idx);
+        let mut row = range.start;
+        while row < range.end {
+            let n = ((range.end - row) as usize).min(BLOCK);
+            let mut r0 = 0;
+            while r0 < n {
+                let first = idx[inner];
+                let len = (axis.count - first).min(n - r0);
+                if run_ok.is_none() {
+                    for (k, a) in self.axes.iter().enumerate() {
+                        vals[k] = a.value(idx[k]);
+                    }
+                    self.invalidate(moved, &mut verdicts);
+                    // The last axis's range is judged per point, below.
+                    let others = self.axes[..inner].iter().zip(&vals).all(|(a, &v)| a.in_range(v));
+                    let set = self.set_fields(&mut design, &vals);
+                    run_ok = Some(others && set && self.verdict(&design, &mut verdicts, &mut diags));
+                }
+                let ok = run_ok == Some(true);
+                for (v, &i_ok) in b.valid[r0..r0 + len].iter_mut().zip(&inner_ok[first..first + len]) {
+                    *v = ok && i_ok;
+                }
+                let all_valid = ok && b.valid[r0..r0 + len].iter().all(|&v| v);
+                if grid || !all_valid {
+                    for j in 0..len {
+                        let (r, i) = (r0 + j, first + j);
+                        b.idx[r * na..(r + 1) * na].copy_from_slice(&idx);
+                        b.idx[r * na + inner] = i;
+                        b.vals[r * na..(r + 1) * na].copy_from_slice(&vals);
+                        b.vals[r * na + inner] = axis.value(i);
+                    }
+                }
+                if nm == 1 {
+                    kernel.along(&design, &idx, inner, first, &mut b.metrics[r0..r0 + len]);
+                } else {
+                    kernel.along(&design, &idx, inner, first, &mut scratch[..len]);
+                    for (j, &x) in scratch[..len].iter().enumerate() {
+                        b.metrics[(r0 + j) * nm..(r0 + j + 1) * nm].fill(x);
+                    }
+                }
+                if all_valid && nm == 1 {
+                    stats.no_value += b.metrics[r0..r0 + len].iter().filter(|x| !x.is_finite()).count() as u64;
+                }
+                for r in (r0..r0 + len).filter(|_| !(all_valid && nm == 1)) {
+                    let ms = &mut b.metrics[r * nm..(r + 1) * nm];
+                    if b.valid[r] {
+                        stats.no_value += ms.iter().any(|x| !x.is_finite()) as u64;
+                    } else {
+                        stats.invalid += 1;
+                        ms.fill(f64::NAN);
+                        if first_error.is_none() {
+                            let v = b.vals[r * na..(r + 1) * na].to_vec();
+                            self.set_values(&mut design, &v);
+                            *first_error = Some(self.refusal(&design, &v));
+                        }
+                    }
+                }
+                r0 += len;
+                idx[inner] = first + len;
+                if idx[inner] == axis.count {
+                    idx[inner] = 0;
+                    moved = axis_bit(inner);
+                    for k in (0..inner).rev() {
+                        moved |= axis_bit(k);
+                        idx[k] += 1;
+                        if idx[k] < self.axes[k].count {
+                            break;
+                        }
+                        idx[k] = 0;
+                    }
+                    run_ok = None;
+                }
+            }
+            each(&b, row, n);
             stats.points += n as u64;
             row += n as u64;
         }
@@ -995,6 +1190,16 @@ impl Plan {
         verdicts: &mut Verdicts,
         scratch: &mut Vec<Diagnostic>,
     ) -> bool {
+        self.invalidate(moved, verdicts);
+        if !self.set_values(d, vals) {
+            return false;
+        }
+        self.verdict(d, verdicts, scratch)
+    }
+
+    /// Forgets the kept verdicts of the checks that read an axis in `moved`.
+    #[inline]
+    fn invalidate(&self, moved: u64, verdicts: &mut Verdicts) {
         if moved & self.gated_axes != 0 {
             verdicts.all = None;
             for (g, v) in self.gates.iter().zip(verdicts.each.iter_mut()) {
@@ -1003,9 +1208,11 @@ impl Plan {
                 }
             }
         }
-        if !self.set_values(d, vals) {
-            return false;
-        }
+    }
+
+    /// Whether the checks accept the design `d`, from the kept verdicts where they stand.
+    #[inline]
+    fn verdict(&self, d: &Design, verdicts: &mut Verdicts, scratch: &mut Vec<Diagnostic>) -> bool {
         if let Some(ok) = verdicts.all {
             return ok;
         }
@@ -1031,13 +1238,16 @@ impl Plan {
     /// (or cannot be set).
     #[inline]
     fn set_values(&self, d: &mut Design, vals: &[f64]) -> bool {
+        let in_range = self.axes.iter().zip(vals).fold(true, |ok, (a, &v)| ok & a.in_range(v));
+        self.set_fields(d, vals) && in_range
+    }
+
+    /// Sets the values into the typed design, whatever their ranges; false when one
+    /// cannot be set.
+    #[inline]
+    fn set_fields(&self, d: &mut Design, vals: &[f64]) -> bool {
         let mut ok = true;
         for (a, &v) in self.axes.iter().zip(vals) {
-            let in_range = match a.kind {
-                FieldKind::Num(r) | FieldKind::Qty(_, r) => r.contains(v),
-                FieldKind::Int | FieldKind::Word(_) => true,
-            };
-            ok &= in_range;
             let set = match a.setter {
                 Some(Setter::Field(f)) => f(d, v),
                 Some(Setter::PoseBend(i, j)) => {
@@ -1126,11 +1336,13 @@ impl Plan {
 
     /// [`Self::run`] as columns: `write` gets each chunk's valid points as a [`Table`]
     /// (which it may empty), in row order, while the next batch is computed. Memory
-    /// stays that of two batches whatever the range.
+    /// stays that of two batches whatever the range. Without `values` the varied
+    /// fields' columns are left empty, for a writer that makes them from `Table::runs`.
     pub fn run_columns(
         &self,
         range: std::ops::Range<u64>,
         collect: bool,
+        values: bool,
         write: &mut (dyn FnMut(&mut Table) -> std::io::Result<()> + Send),
         progress: &(dyn Fn(u64) + Sync),
     ) -> std::io::Result<(Stats, Vec<f64>, Option<Vec<Diagnostic>>)> {
@@ -1143,7 +1355,7 @@ impl Plan {
                     slot.table = Table::empty(width);
                 }
                 slot.sink.clear();
-                self.table_into(r, &mut slot.table, collect.then_some(&mut slot.sink));
+                self.table_into(r, &mut slot.table, collect.then_some(&mut slot.sink), values);
             },
             &mut |slot: &mut ColumnSlot| {
                 write(&mut slot.table)?;
@@ -1249,11 +1461,25 @@ struct Block {
     valid: [bool; BLOCK],
 }
 
+impl Block {
+    fn new(na: usize, nm: usize) -> Block {
+        Block {
+            idx: vec![0; BLOCK * na],
+            vals: vec![0.0; BLOCK * na],
+            metrics: vec![0.0; BLOCK * nm],
+            valid: [false; BLOCK],
+        }
+    }
+}
+
 /// A sweep's valid points as columns ([`Plan::table`]).
 #[derive(Clone, Debug, Default)]
 pub struct Table {
     /// The varied fields, then the metrics, in [`Plan::columns`] order.
     pub columns: Vec<Vec<f64>>,
+    /// The grid rows of the table's rows, in order, as runs of consecutive rows (first
+    /// row, count).
+    pub runs: Vec<(u64, u32)>,
     pub stats: Stats,
     /// Why the first invalid point was refused.
     pub first_error: Option<Vec<Diagnostic>>,
@@ -1261,7 +1487,20 @@ pub struct Table {
 
 impl Table {
     fn empty(width: usize) -> Table {
-        Table { columns: vec![Vec::new(); width], stats: Stats::default(), first_error: None }
+        Table { columns: vec![Vec::new(); width], runs: Vec::new(), stats: Stats::default(), first_error: None }
+    }
+
+    fn push_run(&mut self, first: u64, count: u32) {
+        push_run(&mut self.runs, first, count);
+    }
+}
+
+/// Appends grid rows `first..first + count` to runs, joining them to the last run
+/// when they follow it.
+fn push_run(runs: &mut Vec<(u64, u32)>, first: u64, count: u32) {
+    match runs.last_mut() {
+        Some(last) if last.0 + last.1 as u64 == first && last.1.checked_add(count).is_some() => last.1 += count,
+        _ => runs.push((first, count)),
     }
 }
 
