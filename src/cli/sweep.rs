@@ -152,16 +152,17 @@ pub fn run(a: SweepArgs) -> Exit {
         Ok(x) => x,
         Err(e) => return usage_error(format!("cannot write {}: {e}", out_path.display())),
     };
-    // Chunks arrive as large strings or columns; a small buffer lets them go straight
-    // to the file.
-    let mut w = std::io::BufWriter::with_capacity(1 << 16, f);
+    // Chunks arrive as large strings or column chunks; a buffer of 1 MB keeps the
+    // writes few.
+    let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
     let started = std::time::Instant::now();
     let collect = a.plot.is_some();
     let progress = |d| bar.inc(d);
     let result = pool.install(|| {
         if parquet {
-            let mut out = sweep_parquet::ParquetOut::new(&mut w, &plan, (k, n))?;
-            let r = plan.run_columns(range.clone(), collect, &mut |t| out.write(t), &progress)?;
+            let mut out = sweep_parquet::ParquetOut::new(&mut w, &plan, (k, n), range.clone())?;
+            // The writer makes the varied fields' columns from the grid rows.
+            let r = plan.run_columns(range.clone(), collect, false, &mut |t| out.write(t), &progress)?;
             out.finish()?;
             Ok(r)
         } else {

@@ -3,25 +3,46 @@
 //!
 //! Every column is Float64 (a field varied over words is Utf8): the varied fields
 //! (never null) in SI, then the metrics, where a value the CSV leaves empty (no value,
-//! or not finite) is null. Each numeric field's metadata has its `unit`; the file's metadata has the design's name, the `--vary`
-//! texts, the metrics, the shard and the snakec version. Chunks arrive from
-//! [`Plan::run_columns`] in row order and are encoded as they come, so a row group
-//! (about a million rows) is the most that is held in memory. Pages are plain and
-//! uncompressed: the encoder runs on one thread beside the model, and a codec would
-//! take it longer per row than the model takes (docs/sweep.md has the sizes).
+//! or not finite) is null. Each numeric field's metadata has its `unit`; the file's
+//! metadata has the design's name, the `--vary` texts, the metrics, the shard and the
+//! snakec version.
+//!
+//! The pages are encoded here rather than by arrow-rs's column writers, because the
+//! grid is known: a varied field's value at a grid row is its axis's value at the row's
+//! index, so its column is the dictionary of the axis's values in the row group and
+//! the indices, run-length encoded where they repeat (the outer axes) and bit-packed
+//! where they count (the innermost), without hashing a value. Metrics are plain pages.
+//! A row group holds the valid rows of 2²⁰ grid points; chunks arrive from
+//! [`Plan::run_columns`] in row order and are encoded as they come, so a row group is
+//! the most that is held in memory. The parquet crate writes the page headers and the
+//! footer.
 
-use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray};
-use arrow_schema::{DataType, Field, Schema, SchemaRef};
-use parquet::arrow::ArrowWriter;
-use parquet::basic::Compression;
-use parquet::file::properties::{EnabledStatistics, WriterProperties};
-use snakec_core::model::sweep::{Plan, Table, METRICS};
+use arrow_schema::{DataType, Field, Schema};
+use bytes::Bytes;
+use parquet::arrow::{add_encoded_arrow_schema_to_metadata, ArrowSchemaConverter};
+use parquet::basic::{Compression, Encoding, PageType};
+use parquet::column::page::{CompressedPage, Page, PageWriter};
+use parquet::column::writer::ColumnCloseResult;
+use parquet::data_type::ByteArray;
+use parquet::file::metadata::{ColumnChunkMetaData, PageEncodingStats};
+use parquet::file::properties::WriterProperties;
+use parquet::file::reader::{ChunkReader, Length};
+use parquet::file::statistics::{Statistics, ValueStatistics};
+use parquet::file::writer::{SerializedFileWriter, SerializedPageWriter, TrackedWrite};
+use snakec_core::model::sweep::{Axis, Plan, Table, METRICS};
 use std::collections::HashMap;
 use std::io::Write;
 use std::sync::Arc;
 
-/// Rows per row group: large enough for fast scans, small enough to hold in memory.
-const ROW_GROUP: usize = 1 << 20;
+/// Grid points per row group: large enough for fast scans, small enough to hold in
+/// memory.
+const ROW_GROUP: u64 = 1 << 20;
+
+/// Rows per data page (1 MB of a Float64 column).
+const PAGE_ROWS: usize = 1 << 17;
+
+/// Most values a varied field's dictionary may have; beyond it the column is plain.
+const DICT_MAX: u64 = 1 << 16;
 
 /// The Arrow schema of a sweep's Parquet file.
 pub fn schema(plan: &Plan, shard: (u64, u64)) -> Schema {
@@ -55,64 +76,563 @@ pub fn bytes_per_row(plan: &Plan) -> f64 {
     8.0 * (plan.axes.len() + plan.metrics.len()) as f64
 }
 
-/// A Parquet file being written, a chunk of rows at a time.
-pub struct ParquetOut<W: Write + Send> {
-    writer: ArrowWriter<W>,
-    schema: SchemaRef,
-    axes: usize,
-    /// The words of each axis varied over words (empty for a numeric axis).
-    words: Vec<Vec<&'static str>>,
-}
-
 fn io(e: parquet::errors::ParquetError) -> std::io::Error {
     std::io::Error::other(e)
 }
 
+/// A Parquet file being written, a chunk of rows at a time.
+pub struct ParquetOut<W: Write + Send> {
+    file: SerializedFileWriter<W>,
+    axes: Vec<Axis>,
+    /// Grid rows between consecutive indices of each axis.
+    strides: Vec<u64>,
+    metrics: usize,
+    range: std::ops::Range<u64>,
+    group: Option<Group>,
+    /// Column chunk buffers, kept from one row group to the next.
+    spare: Vec<Vec<u8>>,
+}
+
+/// The row group being encoded.
+struct Group {
+    /// Its grid rows.
+    end: u64,
+    rows: usize,
+    /// Rows in the current page.
+    page_rows: usize,
+    columns: Vec<Column>,
+}
+
+/// One column chunk being encoded: its pages so far and the current page.
+struct Column {
+    out: TrackedWrite<Vec<u8>>,
+    dict_offset: Option<i64>,
+    data_offset: Option<i64>,
+    data_pages: i32,
+    kind: Kind,
+}
+
+enum Kind {
+    /// A varied field, as indices `lo..` into its dictionary (`Some(lo)`), or plain
+    /// values; with the range of indices its rows have.
+    Grid { axis: usize, dict: Option<u64>, indices: Hybrid, plain: Vec<u8>, lo: u64, hi: u64, seen: Vec<bool> },
+    /// A metric: definition levels, the values that are not null, and their range.
+    Metric { levels: Hybrid, values: Vec<u8>, nulls: u64, min: f64, max: f64 },
+}
+
+/// Room left before a metric page's values for its definition levels, so that a page
+/// without nulls needs no copy.
+const LEVEL_ROOM: usize = 16;
+
 impl<W: Write + Send> ParquetOut<W> {
-    pub fn new(out: W, plan: &Plan, shard: (u64, u64)) -> std::io::Result<Self> {
-        let schema = Arc::new(schema(plan, shard));
-        let props = WriterProperties::builder()
+    pub fn new(out: W, plan: &Plan, shard: (u64, u64), range: std::ops::Range<u64>) -> std::io::Result<Self> {
+        let schema = schema(plan, shard);
+        let mut props = WriterProperties::builder()
             .set_compression(Compression::UNCOMPRESSED)
-            // A dictionary would shrink the grid columns, but hashing every value costs
-            // more than the model.
-            .set_dictionary_enabled(false)
-            .set_statistics_enabled(EnabledStatistics::Chunk)
-            .set_max_row_group_row_count(Some(ROW_GROUP))
             .set_created_by(format!("snakec {}", env!("CARGO_PKG_VERSION")))
             .build();
-        let writer = ArrowWriter::try_new(out, schema.clone(), Some(props)).map_err(io)?;
-        let words = plan.axes.iter().map(|a| a.words.clone()).collect();
-        Ok(ParquetOut { writer, schema, axes: plan.axes.len(), words })
+        add_encoded_arrow_schema_to_metadata(&schema, &mut props);
+        let descr = ArrowSchemaConverter::new().convert(&schema).map_err(io)?;
+        let file = SerializedFileWriter::new(out, descr.root_schema_ptr(), Arc::new(props)).map_err(io)?;
+        let mut strides = vec![1u64; plan.axes.len()];
+        for k in (0..plan.axes.len().saturating_sub(1)).rev() {
+            strides[k] = strides[k + 1] * plan.axes[k + 1].count as u64;
+        }
+        Ok(ParquetOut {
+            file,
+            axes: plan.axes.clone(),
+            strides,
+            metrics: plan.metrics.len(),
+            range,
+            group: None,
+            spare: Vec::new(),
+        })
     }
 
-    /// Encodes one chunk's rows; takes its columns.
+    /// Encodes one chunk's rows (`t.runs` names their grid rows; the varied fields'
+    /// columns may be empty).
     pub fn write(&mut self, t: &mut Table) -> std::io::Result<()> {
-        if t.columns.first().is_none_or(|c| c.is_empty()) {
+        let na = self.axes.len();
+        let metrics = &t.columns[na..];
+        let mut pos = 0usize;
+        for &(first, count) in &t.runs {
+            let (mut row, end) = (first, first + count as u64);
+            while row < end {
+                if self.group.as_ref().is_none_or(|g| row >= g.end) {
+                    self.finish_group()?;
+                    self.start_group(row)?;
+                }
+                let Some(g) = self.group.as_mut() else { unreachable!("a row group was started") };
+                let m = (end - row).min(g.end - row).min((PAGE_ROWS - g.page_rows) as u64) as usize;
+                g.append(&self.axes, &self.strides, row, m, metrics, pos);
+                pos += m;
+                row += m as u64;
+                if g.page_rows == PAGE_ROWS {
+                    g.flush_page()?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Starts the row group of grid row `row`: each varied field's dictionary is its
+    /// axis's values at the indices the group's grid rows can have.
+    fn start_group(&mut self, row: u64) -> std::io::Result<()> {
+        let g0 = self.range.start + (row - self.range.start) / ROW_GROUP * ROW_GROUP;
+        let g1 = (g0 + ROW_GROUP).min(self.range.end);
+        let mut columns = Vec::new();
+        for (k, a) in self.axes.iter().enumerate() {
+            let (lo, hi) = covered(g0, g1 - g0, self.strides[k], a.count as u64);
+            let size = hi - lo + 1;
+            let dict = !a.words.is_empty() || (size <= DICT_MAX && size * 4 <= g1 - g0);
+            let mut c = Column::new(
+                self.spare.pop().unwrap_or_default(),
+                Kind::Grid {
+                    axis: k,
+                    dict: dict.then_some(lo),
+                    indices: Hybrid::new(bit_width(size)),
+                    plain: Vec::new(),
+                    lo: u64::MAX,
+                    hi: 0,
+                    seen: vec![false; a.words.len()],
+                },
+            );
+            if dict {
+                let mut buf = Vec::new();
+                for i in lo..=hi {
+                    match a.words.get(i as usize) {
+                        Some(w) => {
+                            buf.extend_from_slice(&(w.len() as u32).to_le_bytes());
+                            buf.extend_from_slice(w.as_bytes());
+                        }
+                        None => buf.extend_from_slice(&a.value(i as usize).to_le_bytes()),
+                    }
+                }
+                let page = Page::DictionaryPage {
+                    buf: buf.into(),
+                    num_values: size as u32,
+                    encoding: Encoding::PLAIN,
+                    is_sorted: false,
+                };
+                let spec = c.write_page(page)?;
+                c.dict_offset = Some(spec as i64);
+            }
+            columns.push(c);
+        }
+        for _ in 0..self.metrics {
+            columns.push(Column::new(
+                self.spare.pop().unwrap_or_default(),
+                Kind::Metric {
+                    levels: Hybrid::new(1),
+                    values: metric_page(),
+                    nulls: 0,
+                    min: f64::INFINITY,
+                    max: f64::NEG_INFINITY,
+                },
+            ));
+        }
+        self.group = Some(Group { end: g1, rows: 0, page_rows: 0, columns });
+        Ok(())
+    }
+
+    /// Writes the current row group, if it has rows.
+    fn finish_group(&mut self) -> std::io::Result<()> {
+        let Some(mut g) = self.group.take() else { return Ok(()) };
+        if g.rows == 0 {
             return Ok(());
         }
-        let columns: Vec<ArrayRef> = t
-            .columns
-            .iter_mut()
-            .enumerate()
-            .map(|(k, c)| {
-                let values = std::mem::take(c);
-                // A word axis comes as indices into its words.
-                if let Some(words) = self.words.get(k).filter(|w| !w.is_empty()) {
-                    return Arc::new(StringArray::from_iter_values(values.iter().map(|&i| words[i as usize])))
-                        as ArrayRef;
-                }
-                // A metric the CSV leaves empty is null here.
-                let nulls = (k >= self.axes && values.iter().any(|x| !x.is_finite()))
-                    .then(|| values.iter().map(|x| x.is_finite()).collect::<arrow_buffer::NullBuffer>());
-                Arc::new(Float64Array::new(values.into(), nulls)) as ArrayRef
-            })
-            .collect();
-        let batch = RecordBatch::try_new(self.schema.clone(), columns).map_err(std::io::Error::other)?;
-        self.writer.write(&batch).map_err(io)
+        if g.page_rows > 0 {
+            g.flush_page()?;
+        }
+        let descrs: Vec<_> = (0..g.columns.len()).map(|c| self.file.schema_descr().column(c)).collect();
+        let mut rg = self.file.next_row_group().map_err(io)?;
+        for (col, descr) in g.columns.into_iter().zip(descrs) {
+            let (close, buf) = col.close(descr, &self.axes, g.rows as u64)?;
+            rg.append_column(&Chunk(&buf), close).map_err(io)?;
+            let mut buf = buf;
+            buf.clear();
+            self.spare.push(buf);
+        }
+        rg.close().map_err(io)?;
+        Ok(())
     }
 
     /// Writes the last row group and the footer, and returns the output.
-    pub fn finish(self) -> std::io::Result<W> {
-        self.writer.into_inner().map_err(io)
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.finish_group()?;
+        self.file.into_inner().map_err(io)
+    }
+}
+
+/// The lowest and highest index of an axis (stride `s`, `c` values) over the `n` grid
+/// rows from `row`: a range that wraps covers them all.
+fn covered(row: u64, n: u64, s: u64, c: u64) -> (u64, u64) {
+    let (q0, q1) = (row / s, (row + n - 1) / s);
+    let (a, b) = (q0 % c, q1 % c);
+    if q1 - q0 + 1 >= c || a > b {
+        (0, c - 1)
+    } else {
+        (a, b)
+    }
+}
+
+/// Bits for the indices `0..size` (at least one).
+fn bit_width(size: u64) -> u8 {
+    (64 - (size.max(2) - 1).leading_zeros()) as u8
+}
+
+impl Group {
+    /// Appends `m` valid rows, grid rows `row..row + m`, whose metrics are
+    /// `metrics[j][pos..pos + m]`.
+    fn append(&mut self, axes: &[Axis], strides: &[u64], row: u64, m: usize, metrics: &[Vec<f64>], pos: usize) {
+        for col in self.columns.iter_mut() {
+            match &mut col.kind {
+                Kind::Grid { axis, dict, indices, plain, lo, hi, seen } => {
+                    let (a, s, c) = (&axes[*axis], strides[*axis], axes[*axis].count as u64);
+                    let (l, h) = covered(row, m as u64, s, c);
+                    (*lo, *hi) = ((*lo).min(l), (*hi).max(h));
+                    if !seen.is_empty() {
+                        let (q0, q1) = (row / s, (row + m as u64 - 1) / s);
+                        for q in q0..=q1.min(q0 + c) {
+                            seen[(q % c) as usize] = true;
+                        }
+                    }
+                    let mut i = (row / s) % c;
+                    let mut off = row % s;
+                    let mut left = m as u64;
+                    if s == 1 {
+                        // The innermost axis counts: one index a row, in runs up to its end.
+                        while left > 0 {
+                            let take = (c - i).min(left);
+                            match dict {
+                                Some(d) => (i..i + take).for_each(|j| indices.put((j - *d) as u32)),
+                                None => (i..i + take)
+                                    .for_each(|j| plain.extend_from_slice(&a.value(j as usize).to_le_bytes())),
+                            }
+                            left -= take;
+                            i = (i + take) % c;
+                        }
+                        continue;
+                    }
+                    while left > 0 {
+                        let take = (s - off).min(left);
+                        match dict {
+                            Some(d) => indices.put_run((i - *d) as u32, take as usize),
+                            None => {
+                                let v = a.value(i as usize).to_le_bytes();
+                                for _ in 0..take {
+                                    plain.extend_from_slice(&v);
+                                }
+                            }
+                        }
+                        left -= take;
+                        off = 0;
+                        i += 1;
+                        if i == c {
+                            i = 0;
+                        }
+                    }
+                }
+                Kind::Metric { .. } => {}
+            }
+        }
+        let grid = self.columns.len() - metrics.len();
+        for (col, m_col) in self.columns[grid..].iter_mut().zip(metrics) {
+            let Kind::Metric { levels, values, nulls, min, max } = &mut col.kind else { continue };
+            let xs = &m_col[pos..pos + m];
+            let (mut lo, mut hi) = (*min, *max);
+            if xs.iter().all(|x| x.is_finite()) {
+                levels.put_run(1, m);
+                let at = values.len();
+                values.resize(at + 8 * m, 0);
+                for (d, x) in values[at..].chunks_exact_mut(8).zip(xs) {
+                    d.copy_from_slice(&x.to_le_bytes());
+                }
+                for &x in xs {
+                    lo = if x < lo { x } else { lo };
+                    hi = if x > hi { x } else { hi };
+                }
+            } else {
+                // A metric the CSV leaves empty is null here: a level 0 and no value.
+                for &x in xs {
+                    if x.is_finite() {
+                        levels.put(1);
+                        values.extend_from_slice(&x.to_le_bytes());
+                        lo = lo.min(x);
+                        hi = hi.max(x);
+                    } else {
+                        levels.put(0);
+                        *nulls += 1;
+                    }
+                }
+            }
+            (*min, *max) = (lo, hi);
+        }
+        self.rows += m;
+        self.page_rows += m;
+    }
+
+    /// Ends the current page of every column.
+    fn flush_page(&mut self) -> std::io::Result<()> {
+        let n = std::mem::take(&mut self.page_rows);
+        for col in self.columns.iter_mut() {
+            let (buf, encoding): (Bytes, Encoding) = match &mut col.kind {
+                Kind::Grid { dict: Some(_), indices, .. } => {
+                    let mut buf = vec![indices.width];
+                    buf.extend_from_slice(&indices.finish());
+                    (buf.into(), Encoding::RLE_DICTIONARY)
+                }
+                Kind::Grid { dict: None, plain, .. } => (std::mem::take(plain).into(), Encoding::PLAIN),
+                Kind::Metric { levels, values, .. } => {
+                    // Version 1 pages: the levels' length, the levels, the values.
+                    let lv = levels.finish();
+                    let mut page = std::mem::replace(values, metric_page());
+                    let head = 4 + lv.len();
+                    let buf = if head <= LEVEL_ROOM {
+                        let at = LEVEL_ROOM - head;
+                        page[at..at + 4].copy_from_slice(&(lv.len() as u32).to_le_bytes());
+                        page[at + 4..LEVEL_ROOM].copy_from_slice(&lv);
+                        Bytes::from(page).slice(at..)
+                    } else {
+                        let mut buf = Vec::with_capacity(head + page.len() - LEVEL_ROOM);
+                        buf.extend_from_slice(&(lv.len() as u32).to_le_bytes());
+                        buf.extend_from_slice(&lv);
+                        buf.extend_from_slice(&page[LEVEL_ROOM..]);
+                        buf.into()
+                    };
+                    (buf, Encoding::PLAIN)
+                }
+            };
+            let page = Page::DataPage {
+                buf,
+                num_values: n as u32,
+                encoding,
+                def_level_encoding: Encoding::RLE,
+                rep_level_encoding: Encoding::RLE,
+                statistics: None,
+            };
+            let offset = col.write_page(page)?;
+            col.data_offset.get_or_insert(offset as i64);
+            col.data_pages += 1;
+        }
+        Ok(())
+    }
+}
+
+impl Column {
+    fn new(buf: Vec<u8>, kind: Kind) -> Column {
+        Column { out: TrackedWrite::new(buf), dict_offset: None, data_offset: None, data_pages: 0, kind }
+    }
+
+    /// Writes a page (header and data) to the chunk; returns its offset in the chunk.
+    fn write_page(&mut self, page: Page) -> std::io::Result<u64> {
+        let size = page.buffer().len();
+        let spec = SerializedPageWriter::new(&mut self.out).write_page(CompressedPage::new(page, size)).map_err(io)?;
+        Ok(spec.offset)
+    }
+
+    /// The chunk's bytes and what the row group needs to know of them.
+    fn close(
+        self,
+        descr: parquet::schema::types::ColumnDescPtr,
+        axes: &[Axis],
+        rows: u64,
+    ) -> std::io::Result<(ColumnCloseResult, Vec<u8>)> {
+        let Column { out, dict_offset, data_offset, data_pages, kind } = self;
+        let buf = out.into_inner().map_err(io)?;
+        let size = buf.len() as i64;
+        let data_page = |encoding| PageEncodingStats { page_type: PageType::DATA_PAGE, encoding, count: data_pages };
+        let (encodings, pages, statistics) = match kind {
+            Kind::Grid { axis, dict, lo, hi, seen, .. } => {
+                let a = &axes[axis];
+                let statistics: Statistics = if a.words.is_empty() {
+                    let (x, y) = (a.value(lo as usize), a.value(hi as usize));
+                    let (min, max) = zero_signs(x.min(y), x.max(y));
+                    ValueStatistics::new(Some(min), Some(max), None, Some(0), false)
+                        .with_backwards_compatible_min_max(true)
+                        .into()
+                } else {
+                    let present = a.words.iter().zip(&seen).filter(|w| *w.1).map(|w| *w.0);
+                    let min = present.clone().min().map(ByteArray::from);
+                    let max = present.max().map(ByteArray::from);
+                    ValueStatistics::new(min, max, None, Some(0), false).into()
+                };
+                match dict {
+                    Some(_) => (
+                        vec![Encoding::PLAIN, Encoding::RLE_DICTIONARY],
+                        vec![
+                            PageEncodingStats {
+                                page_type: PageType::DICTIONARY_PAGE,
+                                encoding: Encoding::PLAIN,
+                                count: 1,
+                            },
+                            data_page(Encoding::RLE_DICTIONARY),
+                        ],
+                        statistics,
+                    ),
+                    None => (vec![Encoding::PLAIN], vec![data_page(Encoding::PLAIN)], statistics),
+                }
+            }
+            Kind::Metric { nulls, min, max, .. } => {
+                let (min, max) = if min <= max { zero_signs(min, max) } else { (f64::NAN, f64::NAN) };
+                let has = min.is_finite();
+                let statistics = ValueStatistics::new(has.then_some(min), has.then_some(max), None, Some(nulls), false)
+                    .with_backwards_compatible_min_max(true)
+                    .into();
+                (vec![Encoding::PLAIN, Encoding::RLE], vec![data_page(Encoding::PLAIN)], statistics)
+            }
+        };
+        let metadata = ColumnChunkMetaData::builder(descr)
+            .set_compression(Compression::UNCOMPRESSED)
+            .set_encodings(encodings)
+            .set_page_encoding_stats(pages)
+            .set_total_compressed_size(size)
+            .set_total_uncompressed_size(size)
+            .set_num_values(rows as i64)
+            .set_data_page_offset(data_offset.unwrap_or(0))
+            .set_dictionary_page_offset(dict_offset)
+            .set_statistics(statistics)
+            .build()
+            .map_err(io)?;
+        let close = ColumnCloseResult {
+            bytes_written: size as u64,
+            rows_written: rows,
+            metadata,
+            bloom_filter: None,
+            column_index: None,
+            offset_index: None,
+        };
+        Ok((close, buf))
+    }
+}
+
+/// An empty metric page: room for the levels, and for a page of values.
+fn metric_page() -> Vec<u8> {
+    let mut page = Vec::with_capacity(LEVEL_ROOM + 8 * PAGE_ROWS);
+    page.resize(LEVEL_ROOM, 0);
+    page
+}
+
+/// Parquet's rule for a zero at either end of a range: the minimum is -0 and the
+/// maximum +0, so that both zeros lie within it.
+fn zero_signs(min: f64, max: f64) -> (f64, f64) {
+    (if min == 0.0 { -0.0 } else { min }, if max == 0.0 { 0.0 } else { max })
+}
+
+/// Parquet's run-length / bit-packed hybrid encoding of small unsigned integers (the
+/// dictionary indices and the definition levels).
+struct Hybrid {
+    width: u8,
+    out: Vec<u8>,
+    /// Values waiting to be packed as a group of eight.
+    group: [u32; 8],
+    pending: usize,
+    /// Where the open bit-packed run's header byte is, and its groups so far.
+    header: Option<usize>,
+    groups: u8,
+}
+
+impl Hybrid {
+    fn new(width: u8) -> Hybrid {
+        Hybrid { width, out: Vec::new(), group: [0; 8], pending: 0, header: None, groups: 0 }
+    }
+
+    /// One value, bit-packed.
+    #[inline]
+    fn put(&mut self, v: u32) {
+        self.group[self.pending] = v;
+        self.pending += 1;
+        if self.pending == 8 {
+            self.pack();
+        }
+    }
+
+    /// `len` copies of a value: a run when long enough, else bit-packed.
+    fn put_run(&mut self, v: u32, mut len: usize) {
+        while self.pending != 0 && len > 0 {
+            self.put(v);
+            len -= 1;
+        }
+        if len < 8 {
+            for _ in 0..len {
+                self.put(v);
+            }
+            return;
+        }
+        self.close_packed();
+        let mut header = (len as u64) << 1;
+        while header >= 0x80 {
+            self.out.push(header as u8 | 0x80);
+            header >>= 7;
+        }
+        self.out.push(header as u8);
+        self.out.extend_from_slice(&v.to_le_bytes()[..(self.width as usize).div_ceil(8)]);
+    }
+
+    #[inline]
+    fn pack(&mut self) {
+        if self.header.is_none() {
+            self.header = Some(self.out.len());
+            self.out.push(0);
+            self.groups = 0;
+        }
+        // Eight values of w bits are w bytes, least significant bits first.
+        let w = self.width as u32;
+        let mut bytes = [0u8; 32];
+        let (mut acc, mut bits, mut at) = (0u64, 0u32, 0usize);
+        for &v in &self.group {
+            acc |= (v as u64) << bits;
+            bits += w;
+            while bits >= 8 {
+                bytes[at] = acc as u8;
+                at += 1;
+                acc >>= 8;
+                bits -= 8;
+            }
+        }
+        self.out.extend_from_slice(&bytes[..w as usize]);
+        self.pending = 0;
+        self.groups += 1;
+        // A one-byte header counts at most 63 groups.
+        if self.groups == 63 {
+            self.close_packed();
+        }
+    }
+
+    fn close_packed(&mut self) {
+        if let Some(h) = self.header.take() {
+            self.out[h] = (self.groups << 1) | 1;
+        }
+    }
+
+    /// The page's encoded values (the last group padded with zeros, which readers skip
+    /// as they know the page's count); the encoder is empty again.
+    fn finish(&mut self) -> Vec<u8> {
+        while self.pending != 0 {
+            self.put(0);
+        }
+        self.close_packed();
+        std::mem::take(&mut self.out)
+    }
+}
+
+/// A column chunk's bytes, for `append_column`.
+struct Chunk<'a>(&'a [u8]);
+
+impl Length for Chunk<'_> {
+    fn len(&self) -> u64 {
+        self.0.len() as u64
+    }
+}
+
+impl<'a> ChunkReader for Chunk<'a> {
+    type T = &'a [u8];
+
+    fn get_read(&self, start: u64) -> parquet::errors::Result<&'a [u8]> {
+        Ok(&self.0[start as usize..])
+    }
+
+    fn get_bytes(&self, start: u64, length: usize) -> parquet::errors::Result<Bytes> {
+        Ok(Bytes::copy_from_slice(&self.0[start as usize..start as usize + length]))
     }
 }
