@@ -217,3 +217,52 @@ fn an_unwritable_output_fails_cleanly() {
     assert_eq!(left, ["file", "folder.csv", "folder.parquet"]);
     assert_eq!(std::fs::read_dir(d.join("folder.parquet")).unwrap().count(), 0);
 }
+
+/// With the radius as the only metric, the last axis is evaluated in runs: the rows are
+/// the re-validated ones (refused points among them), and Parquet files of chunks
+/// large enough for pages of their own, single or sharded, read back as the CSV.
+#[test]
+fn runs_along_the_last_axis_give_the_re_validated_rows() {
+    let d = scratch("sweep-parquet-runs");
+    for hand in ["right", "left"] {
+        let set = format!("spiral.handedness=\"{hand}\"");
+        let grid = [
+            "designs/spiral6.toml",
+            "--vary",
+            "spiral.radius=20mm..30mm:5mm",
+            "--vary",
+            "waveform.bend=30deg..330deg:60deg",
+            "--vary",
+            "spiral.ei=5.5e-4N*m^2..2.2e-3N*m^2:5.5e-4N*m^2",
+            "--vary",
+            "spiral.twist=0deg..180deg:4deg",
+            "--metric",
+            "encapsulating_radius",
+            "--set",
+            &set,
+        ];
+        let fast = std::fs::read_to_string(sweep(&d, "fast.csv", &grid)).unwrap();
+        let full =
+            std::fs::read_to_string(sweep(&d, "full.csv", &[&grid[..], &["--full-validation"]].concat())).unwrap();
+        assert_eq!(fast, full, "{hand}");
+        let rows = fast.lines().count() - 1;
+        assert!(rows > 100 && rows < 3 * 6 * 4 * 46, "{hand}: {rows} rows");
+    }
+    let Some(py) = python_with("pyarrow, polars") else { return };
+    // 151 × 1601 points; bend 0 is refused, so the first chunk has holes.
+    let big = [
+        "designs/spiral6.toml",
+        "--vary",
+        "waveform.bend=0deg..150deg:1deg",
+        "--vary",
+        "spiral.twist=20deg..180deg:0.1deg",
+        "--metric",
+        "encapsulating_radius",
+    ];
+    let csv = sweep(&d, "big.csv", &big);
+    same_rows(&py, &csv, &[sweep(&d, "big.parquet", &big)]);
+    let shards: Vec<PathBuf> = (1..=3)
+        .map(|k| sweep(&d, &format!("big{k}.parquet"), &[&big[..], &["--shard", &format!("{k}/3")]].concat()))
+        .collect();
+    same_rows(&py, &csv, &shards);
+}

@@ -162,7 +162,15 @@ pub fn run(a: SweepArgs) -> Exit {
         if parquet {
             let mut out = sweep_parquet::ParquetOut::new(&mut w, &plan, (k, n), range.clone())?;
             // The writer makes the varied fields' columns from the grid rows.
-            let r = plan.run_columns(range.clone(), collect, false, &mut |t| out.write(t), &progress)?;
+            let encoder = out.encoder();
+            let r = plan.run_columns(
+                range.clone(),
+                collect,
+                false,
+                &|t, e| encoder.prepare(t, e),
+                &mut |t, e| out.write(t, e),
+                &progress,
+            )?;
             out.finish()?;
             Ok(r)
         } else {

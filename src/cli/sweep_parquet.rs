@@ -42,6 +42,7 @@ const ROW_GROUP: u64 = 1 << 20;
 const PAGE_ROWS: usize = 1 << 17;
 
 /// Most values a varied field's dictionary may have; beyond it the column is plain.
+/// The indices' bit width is then at most 16.
 const DICT_MAX: u64 = 1 << 16;
 
 /// The Arrow schema of a sweep's Parquet file.
@@ -83,15 +84,36 @@ fn io(e: parquet::errors::ParquetError) -> std::io::Error {
 /// A Parquet file being written, a chunk of rows at a time.
 pub struct ParquetOut<W: Write + Send> {
     file: SerializedFileWriter<W>,
+    layout: Arc<Layout>,
+    group: Option<Group>,
+    /// Column chunk buffers, kept from one row group to the next.
+    spare: Vec<Vec<u8>>,
+}
+
+/// What the encoding needs of the sweep: its axes and where its rows lie.
+struct Layout {
     axes: Vec<Axis>,
     /// Grid rows between consecutive indices of each axis.
     strides: Vec<u64>,
     metrics: usize,
     range: std::ops::Range<u64>,
-    group: Option<Group>,
-    /// Column chunk buffers, kept from one row group to the next.
-    spare: Vec<Vec<u8>>,
 }
+
+/// Encodes chunks into pages on the worker threads ([`Plan::run_columns`]'s `prepare`).
+pub struct Encoder(Arc<Layout>);
+
+/// One chunk's pages, encoded by an [`Encoder`] (none when the chunk was too small for
+/// a page of its own, and [`ParquetOut::write`] encodes it with its neighbours).
+#[derive(Default)]
+pub struct Prepared {
+    rows: usize,
+    pages: Vec<(Bytes, Encoding)>,
+    /// The pages' columns, for their statistics.
+    columns: Vec<Kind>,
+}
+
+/// Fewest rows a chunk has for its own pages.
+const PREPARED_MIN: usize = 1024;
 
 /// The row group being encoded.
 struct Group {
@@ -113,11 +135,12 @@ struct Column {
 }
 
 enum Kind {
-    /// A varied field, as indices `lo..` into its dictionary (`Some(lo)`), or plain
+    /// A varied field, as indices into its dictionary (`Some((lo, hi))`: the axis's
+    /// values at indices `lo..=hi`), or plain
     /// values; with the range of indices its rows have.
-    Grid { axis: usize, dict: Option<u64>, indices: Hybrid, plain: Vec<u8>, lo: u64, hi: u64, seen: Vec<bool> },
-    /// A metric: definition levels, the values that are not null, and their range.
-    Metric { levels: Hybrid, values: Vec<u8>, nulls: u64, min: f64, max: f64 },
+    Grid { axis: usize, dict: Option<(u64, u64)>, indices: Hybrid, plain: Vec<u8>, lo: u64, hi: u64, seen: Vec<bool> },
+    /// Metric `index`: definition levels, the values that are not null, and their range.
+    Metric { index: usize, levels: Hybrid, values: Vec<u8>, nulls: u64, min: f64, max: f64 },
 }
 
 /// Room left before a metric page's values for its definition levels, so that a page
@@ -138,33 +161,49 @@ impl<W: Write + Send> ParquetOut<W> {
         for k in (0..plan.axes.len().saturating_sub(1)).rev() {
             strides[k] = strides[k + 1] * plan.axes[k + 1].count as u64;
         }
-        Ok(ParquetOut {
-            file,
-            axes: plan.axes.clone(),
-            strides,
-            metrics: plan.metrics.len(),
-            range,
-            group: None,
-            spare: Vec::new(),
-        })
+        let layout = Layout { axes: plan.axes.clone(), strides, metrics: plan.metrics.len(), range };
+        Ok(ParquetOut { file, layout: Arc::new(layout), group: None, spare: Vec::new() })
     }
 
-    /// Encodes one chunk's rows (`t.runs` names their grid rows; the varied fields'
-    /// columns may be empty).
-    pub fn write(&mut self, t: &mut Table) -> std::io::Result<()> {
-        let na = self.axes.len();
-        let metrics = &t.columns[na..];
+    /// The encoder for the worker threads.
+    pub fn encoder(&self) -> Encoder {
+        Encoder(self.layout.clone())
+    }
+
+    /// Writes one chunk's rows (`t.runs` names their grid rows; the varied fields'
+    /// columns may be empty): its prepared pages, or else its rows into the pages
+    /// being encoded.
+    pub fn write(&mut self, t: &mut Table, prepared: &mut Prepared) -> std::io::Result<()> {
+        if prepared.rows > 0 {
+            let row = t.runs[0].0;
+            self.enter_group(row)?;
+            let Some(g) = self.group.as_mut() else { unreachable!("a row group was started") };
+            if g.page_rows > 0 {
+                g.flush_page()?;
+            }
+            for ((col, (buf, encoding)), kind) in
+                g.columns.iter_mut().zip(prepared.pages.drain(..)).zip(&prepared.columns)
+            {
+                col.write_data_page(buf, encoding, prepared.rows)?;
+                col.kind.merge(kind);
+            }
+            g.rows += prepared.rows;
+            prepared.rows = 0;
+            return Ok(());
+        }
+        let metrics = &t.columns[self.layout.axes.len()..];
         let mut pos = 0usize;
         for &(first, count) in &t.runs {
             let (mut row, end) = (first, first + count as u64);
             while row < end {
-                if self.group.as_ref().is_none_or(|g| row >= g.end) {
-                    self.finish_group()?;
-                    self.start_group(row)?;
-                }
+                self.enter_group(row)?;
                 let Some(g) = self.group.as_mut() else { unreachable!("a row group was started") };
                 let m = (end - row).min(g.end - row).min((PAGE_ROWS - g.page_rows) as u64) as usize;
-                g.append(&self.axes, &self.strides, row, m, metrics, pos);
+                for col in g.columns.iter_mut() {
+                    col.kind.append(&self.layout, row, m, metrics, pos);
+                }
+                g.rows += m;
+                g.page_rows += m;
                 pos += m;
                 row += m as u64;
                 if g.page_rows == PAGE_ROWS {
@@ -175,61 +214,26 @@ impl<W: Write + Send> ParquetOut<W> {
         Ok(())
     }
 
-    /// Starts the row group of grid row `row`: each varied field's dictionary is its
-    /// axis's values at the indices the group's grid rows can have.
+    /// Makes the row group of grid row `row` the current one.
+    fn enter_group(&mut self, row: u64) -> std::io::Result<()> {
+        if self.group.as_ref().is_none_or(|g| row >= g.end) {
+            self.finish_group()?;
+            self.start_group(row)?;
+        }
+        Ok(())
+    }
+
+    /// Starts the row group of grid row `row`, with the dictionary pages.
     fn start_group(&mut self, row: u64) -> std::io::Result<()> {
-        let g0 = self.range.start + (row - self.range.start) / ROW_GROUP * ROW_GROUP;
-        let g1 = (g0 + ROW_GROUP).min(self.range.end);
+        let (g0, g1) = self.layout.group(row);
         let mut columns = Vec::new();
-        for (k, a) in self.axes.iter().enumerate() {
-            let (lo, hi) = covered(g0, g1 - g0, self.strides[k], a.count as u64);
-            let size = hi - lo + 1;
-            let dict = !a.words.is_empty() || (size <= DICT_MAX && size * 4 <= g1 - g0);
-            let mut c = Column::new(
-                self.spare.pop().unwrap_or_default(),
-                Kind::Grid {
-                    axis: k,
-                    dict: dict.then_some(lo),
-                    indices: Hybrid::new(bit_width(size)),
-                    plain: Vec::new(),
-                    lo: u64::MAX,
-                    hi: 0,
-                    seen: vec![false; a.words.len()],
-                },
-            );
-            if dict {
-                let mut buf = Vec::new();
-                for i in lo..=hi {
-                    match a.words.get(i as usize) {
-                        Some(w) => {
-                            buf.extend_from_slice(&(w.len() as u32).to_le_bytes());
-                            buf.extend_from_slice(w.as_bytes());
-                        }
-                        None => buf.extend_from_slice(&a.value(i as usize).to_le_bytes()),
-                    }
-                }
-                let page = Page::DictionaryPage {
-                    buf: buf.into(),
-                    num_values: size as u32,
-                    encoding: Encoding::PLAIN,
-                    is_sorted: false,
-                };
-                let spec = c.write_page(page)?;
-                c.dict_offset = Some(spec as i64);
+        for kind in self.layout.columns(g0, g1, PAGE_ROWS) {
+            let dict = self.layout.dictionary(&kind);
+            let mut c = Column::new(self.spare.pop().unwrap_or_default(), kind);
+            if let Some(page) = dict {
+                c.dict_offset = Some(c.write_page(page)? as i64);
             }
             columns.push(c);
-        }
-        for _ in 0..self.metrics {
-            columns.push(Column::new(
-                self.spare.pop().unwrap_or_default(),
-                Kind::Metric {
-                    levels: Hybrid::new(1),
-                    values: metric_page(),
-                    nulls: 0,
-                    min: f64::INFINITY,
-                    max: f64::NEG_INFINITY,
-                },
-            ));
         }
         self.group = Some(Group { end: g1, rows: 0, page_rows: 0, columns });
         Ok(())
@@ -247,7 +251,7 @@ impl<W: Write + Send> ParquetOut<W> {
         let descrs: Vec<_> = (0..g.columns.len()).map(|c| self.file.schema_descr().column(c)).collect();
         let mut rg = self.file.next_row_group().map_err(io)?;
         for (col, descr) in g.columns.into_iter().zip(descrs) {
-            let (close, buf) = col.close(descr, &self.axes, g.rows as u64)?;
+            let (close, buf) = col.close(descr, &self.layout.axes, g.rows as u64)?;
             rg.append_column(&Chunk(&buf), close).map_err(io)?;
             let mut buf = buf;
             buf.clear();
@@ -264,6 +268,91 @@ impl<W: Write + Send> ParquetOut<W> {
     }
 }
 
+impl Encoder {
+    /// Encodes a chunk's rows as one page per column, when they are enough for a page
+    /// and lie in one row group.
+    pub fn prepare(&self, t: &Table, out: &mut Prepared) {
+        let l = &self.0;
+        out.rows = 0;
+        let metrics = &t.columns[l.axes.len()..];
+        let rows = metrics.first().map_or(0, Vec::len);
+        let (Some(first), Some(last)) = (t.runs.first(), t.runs.last()) else { return };
+        let (g0, g1) = l.group(first.0);
+        if !(PREPARED_MIN..=PAGE_ROWS).contains(&rows) || last.0 + last.1 as u64 > g1 {
+            return;
+        }
+        let mut columns = l.columns(g0, g1, rows);
+        let mut pos = 0;
+        for &(row, count) in &t.runs {
+            for c in columns.iter_mut() {
+                c.append(l, row, count as usize, metrics, pos);
+            }
+            pos += count as usize;
+        }
+        out.pages = columns.iter_mut().map(Kind::take_page).collect();
+        out.columns = columns;
+        out.rows = rows;
+    }
+}
+
+impl Layout {
+    /// The grid rows of the row group of grid row `row`.
+    fn group(&self, row: u64) -> (u64, u64) {
+        let g0 = self.range.start + (row - self.range.start) / ROW_GROUP * ROW_GROUP;
+        (g0, (g0 + ROW_GROUP).min(self.range.end))
+    }
+
+    /// Empty columns for pages of up to `page_rows` rows of the row group `g0..g1`:
+    /// each varied field's dictionary is its axis's values at the indices the group's
+    /// grid rows can have.
+    fn columns(&self, g0: u64, g1: u64, page_rows: usize) -> Vec<Kind> {
+        let mut columns = Vec::new();
+        for (k, a) in self.axes.iter().enumerate() {
+            let (lo, hi) = covered(g0, g1 - g0, self.strides[k], a.count as u64);
+            let size = hi - lo + 1;
+            let dict = !a.words.is_empty() || (size <= DICT_MAX && size * 4 <= g1 - g0);
+            columns.push(Kind::Grid {
+                axis: k,
+                dict: dict.then_some((lo, hi)),
+                indices: Hybrid::new(bit_width(size)),
+                plain: Vec::new(),
+                lo: u64::MAX,
+                hi: 0,
+                seen: vec![false; a.words.len()],
+            });
+        }
+        for index in 0..self.metrics {
+            columns.push(Kind::Metric {
+                index,
+                levels: Hybrid::new(1),
+                values: metric_page(page_rows),
+                nulls: 0,
+                min: f64::INFINITY,
+                max: f64::NEG_INFINITY,
+            });
+        }
+        columns
+    }
+
+    /// A dictionary column's dictionary page.
+    fn dictionary(&self, kind: &Kind) -> Option<Page> {
+        let Kind::Grid { axis, dict: Some((lo, hi)), .. } = kind else { return None };
+        let a = &self.axes[*axis];
+        let mut buf = Vec::new();
+        for i in *lo..=*hi {
+            match a.words.get(i as usize) {
+                Some(w) => {
+                    buf.extend_from_slice(&(w.len() as u32).to_le_bytes());
+                    buf.extend_from_slice(w.as_bytes());
+                }
+                None => buf.extend_from_slice(&a.value(i as usize).to_le_bytes()),
+            }
+        }
+        let num_values = (hi - lo + 1) as u32;
+        Some(Page::DictionaryPage { buf: buf.into(), num_values, encoding: Encoding::PLAIN, is_sorted: false })
+    }
+}
+
 /// The lowest and highest index of an axis (stride `s`, `c` values) over the `n` grid
 /// rows from `row`: a range that wraps covers them all.
 fn covered(row: u64, n: u64, s: u64, c: u64) -> (u64, u64) {
@@ -276,146 +365,177 @@ fn covered(row: u64, n: u64, s: u64, c: u64) -> (u64, u64) {
     }
 }
 
+/// The least and greatest of values that are all finite (else `None`), in lanes of
+/// four so that the loop vectorizes.
+fn finite_range(xs: &[f64]) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
+    // x - x is 0 for a finite x and NaN otherwise.
+    let mut finite = [0.0f64; 4];
+    let chunks = xs.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            lo[k] = if c[k] < lo[k] { c[k] } else { lo[k] };
+            hi[k] = if c[k] > hi[k] { c[k] } else { hi[k] };
+            finite[k] += c[k] - c[k];
+        }
+    }
+    for &x in rest {
+        lo[0] = if x < lo[0] { x } else { lo[0] };
+        hi[0] = if x > hi[0] { x } else { hi[0] };
+        finite[0] += x - x;
+    }
+    (finite.iter().all(|&f| f == 0.0))
+        .then(|| (lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)), hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))))
+}
+
 /// Bits for the indices `0..size` (at least one).
 fn bit_width(size: u64) -> u8 {
     (64 - (size.max(2) - 1).leading_zeros()) as u8
 }
 
 impl Group {
-    /// Appends `m` valid rows, grid rows `row..row + m`, whose metrics are
-    /// `metrics[j][pos..pos + m]`.
-    fn append(&mut self, axes: &[Axis], strides: &[u64], row: u64, m: usize, metrics: &[Vec<f64>], pos: usize) {
-        for col in self.columns.iter_mut() {
-            match &mut col.kind {
-                Kind::Grid { axis, dict, indices, plain, lo, hi, seen } => {
-                    let (a, s, c) = (&axes[*axis], strides[*axis], axes[*axis].count as u64);
-                    let (l, h) = covered(row, m as u64, s, c);
-                    (*lo, *hi) = ((*lo).min(l), (*hi).max(h));
-                    if !seen.is_empty() {
-                        let (q0, q1) = (row / s, (row + m as u64 - 1) / s);
-                        for q in q0..=q1.min(q0 + c) {
-                            seen[(q % c) as usize] = true;
-                        }
-                    }
-                    let mut i = (row / s) % c;
-                    let mut off = row % s;
-                    let mut left = m as u64;
-                    if s == 1 {
-                        // The innermost axis counts: one index a row, in runs up to its end.
-                        while left > 0 {
-                            let take = (c - i).min(left);
-                            match dict {
-                                Some(d) => (i..i + take).for_each(|j| indices.put((j - *d) as u32)),
-                                None => (i..i + take)
-                                    .for_each(|j| plain.extend_from_slice(&a.value(j as usize).to_le_bytes())),
-                            }
-                            left -= take;
-                            i = (i + take) % c;
-                        }
-                        continue;
-                    }
-                    while left > 0 {
-                        let take = (s - off).min(left);
-                        match dict {
-                            Some(d) => indices.put_run((i - *d) as u32, take as usize),
-                            None => {
-                                let v = a.value(i as usize).to_le_bytes();
-                                for _ in 0..take {
-                                    plain.extend_from_slice(&v);
-                                }
-                            }
-                        }
-                        left -= take;
-                        off = 0;
-                        i += 1;
-                        if i == c {
-                            i = 0;
-                        }
-                    }
-                }
-                Kind::Metric { .. } => {}
-            }
-        }
-        let grid = self.columns.len() - metrics.len();
-        for (col, m_col) in self.columns[grid..].iter_mut().zip(metrics) {
-            let Kind::Metric { levels, values, nulls, min, max } = &mut col.kind else { continue };
-            let xs = &m_col[pos..pos + m];
-            let (mut lo, mut hi) = (*min, *max);
-            if xs.iter().all(|x| x.is_finite()) {
-                levels.put_run(1, m);
-                let at = values.len();
-                values.resize(at + 8 * m, 0);
-                for (d, x) in values[at..].chunks_exact_mut(8).zip(xs) {
-                    d.copy_from_slice(&x.to_le_bytes());
-                }
-                for &x in xs {
-                    lo = if x < lo { x } else { lo };
-                    hi = if x > hi { x } else { hi };
-                }
-            } else {
-                // A metric the CSV leaves empty is null here: a level 0 and no value.
-                for &x in xs {
-                    if x.is_finite() {
-                        levels.put(1);
-                        values.extend_from_slice(&x.to_le_bytes());
-                        lo = lo.min(x);
-                        hi = hi.max(x);
-                    } else {
-                        levels.put(0);
-                        *nulls += 1;
-                    }
-                }
-            }
-            (*min, *max) = (lo, hi);
-        }
-        self.rows += m;
-        self.page_rows += m;
-    }
-
     /// Ends the current page of every column.
     fn flush_page(&mut self) -> std::io::Result<()> {
         let n = std::mem::take(&mut self.page_rows);
         for col in self.columns.iter_mut() {
-            let (buf, encoding): (Bytes, Encoding) = match &mut col.kind {
-                Kind::Grid { dict: Some(_), indices, .. } => {
-                    let mut buf = vec![indices.width];
-                    buf.extend_from_slice(&indices.finish());
-                    (buf.into(), Encoding::RLE_DICTIONARY)
-                }
-                Kind::Grid { dict: None, plain, .. } => (std::mem::take(plain).into(), Encoding::PLAIN),
-                Kind::Metric { levels, values, .. } => {
-                    // Version 1 pages: the levels' length, the levels, the values.
-                    let lv = levels.finish();
-                    let mut page = std::mem::replace(values, metric_page());
-                    let head = 4 + lv.len();
-                    let buf = if head <= LEVEL_ROOM {
-                        let at = LEVEL_ROOM - head;
-                        page[at..at + 4].copy_from_slice(&(lv.len() as u32).to_le_bytes());
-                        page[at + 4..LEVEL_ROOM].copy_from_slice(&lv);
-                        Bytes::from(page).slice(at..)
-                    } else {
-                        let mut buf = Vec::with_capacity(head + page.len() - LEVEL_ROOM);
-                        buf.extend_from_slice(&(lv.len() as u32).to_le_bytes());
-                        buf.extend_from_slice(&lv);
-                        buf.extend_from_slice(&page[LEVEL_ROOM..]);
-                        buf.into()
-                    };
-                    (buf, Encoding::PLAIN)
-                }
-            };
-            let page = Page::DataPage {
-                buf,
-                num_values: n as u32,
-                encoding,
-                def_level_encoding: Encoding::RLE,
-                rep_level_encoding: Encoding::RLE,
-                statistics: None,
-            };
-            let offset = col.write_page(page)?;
-            col.data_offset.get_or_insert(offset as i64);
-            col.data_pages += 1;
+            let (buf, encoding) = col.kind.take_page();
+            col.write_data_page(buf, encoding, n)?;
         }
         Ok(())
+    }
+}
+
+impl Kind {
+    /// Appends `m` valid rows, grid rows `row..row + m`, whose metrics are
+    /// `metrics[j][pos..pos + m]`.
+    fn append(&mut self, l: &Layout, row: u64, m: usize, metrics: &[Vec<f64>], pos: usize) {
+        match self {
+            Kind::Grid { axis, dict, indices, plain, lo, hi, seen } => {
+                let (a, s, c) = (&l.axes[*axis], l.strides[*axis], l.axes[*axis].count as u64);
+                let (x, y) = covered(row, m as u64, s, c);
+                (*lo, *hi) = ((*lo).min(x), (*hi).max(y));
+                if !seen.is_empty() {
+                    let (q0, q1) = (row / s, (row + m as u64 - 1) / s);
+                    for q in q0..=q1.min(q0 + c) {
+                        seen[(q % c) as usize] = true;
+                    }
+                }
+                let mut i = (row / s) % c;
+                let mut off = row % s;
+                let mut left = m as u64;
+                if s == 1 {
+                    // The innermost axis counts: one index a row, in runs up to its end.
+                    while left > 0 {
+                        let take = (c - i).min(left);
+                        match dict {
+                            Some((d, _)) => indices.put_counting((i - *d) as u32, take as usize),
+                            None => {
+                                (i..i + take).for_each(|j| plain.extend_from_slice(&a.value(j as usize).to_le_bytes()))
+                            }
+                        }
+                        left -= take;
+                        i = (i + take) % c;
+                    }
+                    return;
+                }
+                while left > 0 {
+                    let take = (s - off).min(left);
+                    match dict {
+                        Some((d, _)) => indices.put_run((i - *d) as u32, take as usize),
+                        None => {
+                            let v = a.value(i as usize).to_le_bytes();
+                            for _ in 0..take {
+                                plain.extend_from_slice(&v);
+                            }
+                        }
+                    }
+                    left -= take;
+                    off = 0;
+                    i += 1;
+                    if i == c {
+                        i = 0;
+                    }
+                }
+            }
+            Kind::Metric { index, levels, values, nulls, min, max } => {
+                let xs = &metrics[*index][pos..pos + m];
+                let (mut lo, mut hi) = (*min, *max);
+                if let Some((l, h)) = finite_range(xs) {
+                    levels.put_run(1, m);
+                    let at = values.len();
+                    values.resize(at + 8 * m, 0);
+                    for (d, x) in values[at..].chunks_exact_mut(8).zip(xs) {
+                        d.copy_from_slice(&x.to_le_bytes());
+                    }
+                    (lo, hi) = (lo.min(l), hi.max(h));
+                } else {
+                    // A metric the CSV leaves empty is null here: a level 0 and no value.
+                    for &x in xs {
+                        if x.is_finite() {
+                            levels.put(1);
+                            values.extend_from_slice(&x.to_le_bytes());
+                            lo = lo.min(x);
+                            hi = hi.max(x);
+                        } else {
+                            levels.put(0);
+                            *nulls += 1;
+                        }
+                    }
+                }
+                (*min, *max) = (lo, hi);
+            }
+        }
+    }
+
+    /// The current page's data and encoding; the column is empty again (its statistics
+    /// stay).
+    fn take_page(&mut self) -> (Bytes, Encoding) {
+        match self {
+            Kind::Grid { dict: Some(_), indices, .. } => {
+                let mut buf = vec![indices.width];
+                buf.extend_from_slice(&indices.finish());
+                (buf.into(), Encoding::RLE_DICTIONARY)
+            }
+            Kind::Grid { dict: None, plain, .. } => (std::mem::take(plain).into(), Encoding::PLAIN),
+            Kind::Metric { levels, values, .. } => {
+                // Version 1 pages: the levels' length, the levels, the values.
+                let lv = levels.finish();
+                let cap = values.capacity().saturating_sub(LEVEL_ROOM) / 8;
+                let mut page = std::mem::replace(values, metric_page(cap));
+                let head = 4 + lv.len();
+                let buf = if head <= LEVEL_ROOM {
+                    let at = LEVEL_ROOM - head;
+                    page[at..at + 4].copy_from_slice(&(lv.len() as u32).to_le_bytes());
+                    page[at + 4..LEVEL_ROOM].copy_from_slice(&lv);
+                    Bytes::from(page).slice(at..)
+                } else {
+                    let mut buf = Vec::with_capacity(head + page.len() - LEVEL_ROOM);
+                    buf.extend_from_slice(&(lv.len() as u32).to_le_bytes());
+                    buf.extend_from_slice(&lv);
+                    buf.extend_from_slice(&page[LEVEL_ROOM..]);
+                    buf.into()
+                };
+                (buf, Encoding::PLAIN)
+            }
+        }
+    }
+
+    /// Adds the statistics of another page of the same column.
+    fn merge(&mut self, other: &Kind) {
+        match (self, other) {
+            (Kind::Grid { lo, hi, seen, .. }, Kind::Grid { lo: l, hi: h, seen: s, .. }) => {
+                (*lo, *hi) = ((*lo).min(*l), (*hi).max(*h));
+                for (a, b) in seen.iter_mut().zip(s) {
+                    *a |= *b;
+                }
+            }
+            (Kind::Metric { nulls, min, max, .. }, Kind::Metric { nulls: n, min: l, max: h, .. }) => {
+                *nulls += n;
+                (*min, *max) = (min.min(*l), max.max(*h));
+            }
+            _ => {}
+        }
     }
 }
 
@@ -429,6 +549,22 @@ impl Column {
         let size = page.buffer().len();
         let spec = SerializedPageWriter::new(&mut self.out).write_page(CompressedPage::new(page, size)).map_err(io)?;
         Ok(spec.offset)
+    }
+
+    /// Writes a data page of `rows` rows.
+    fn write_data_page(&mut self, buf: Bytes, encoding: Encoding, rows: usize) -> std::io::Result<()> {
+        let page = Page::DataPage {
+            buf,
+            num_values: rows as u32,
+            encoding,
+            def_level_encoding: Encoding::RLE,
+            rep_level_encoding: Encoding::RLE,
+            statistics: None,
+        };
+        let offset = self.write_page(page)?;
+        self.data_offset.get_or_insert(offset as i64);
+        self.data_pages += 1;
+        Ok(())
     }
 
     /// The chunk's bytes and what the row group needs to know of them.
@@ -506,9 +642,9 @@ impl Column {
     }
 }
 
-/// An empty metric page: room for the levels, and for a page of values.
-fn metric_page() -> Vec<u8> {
-    let mut page = Vec::with_capacity(LEVEL_ROOM + 8 * PAGE_ROWS);
+/// An empty metric page: room for the levels, and for `rows` values.
+fn metric_page(rows: usize) -> Vec<u8> {
+    let mut page = Vec::with_capacity(LEVEL_ROOM + 8 * rows);
     page.resize(LEVEL_ROOM, 0);
     page
 }
@@ -547,6 +683,24 @@ impl Hybrid {
         }
     }
 
+    /// `v, v + 1, ..., v + len - 1`, bit-packed.
+    fn put_counting(&mut self, mut v: u32, mut len: usize) {
+        while self.pending != 0 && len > 0 {
+            self.put(v);
+            v += 1;
+            len -= 1;
+        }
+        while len >= 8 {
+            self.group = std::array::from_fn(|i| v + i as u32);
+            self.pack();
+            v += 8;
+            len -= 8;
+        }
+        for j in 0..len as u32 {
+            self.put(v + j);
+        }
+    }
+
     /// `len` copies of a value: a run when long enough, else bit-packed.
     fn put_run(&mut self, v: u32, mut len: usize) {
         while self.pending != 0 && len > 0 {
@@ -576,21 +730,11 @@ impl Hybrid {
             self.out.push(0);
             self.groups = 0;
         }
-        // Eight values of w bits are w bytes, least significant bits first.
+        // Eight values of w bits are w bytes, least significant bits first; w is at
+        // most 16 (DICT_MAX), so they fit one u128.
         let w = self.width as u32;
-        let mut bytes = [0u8; 32];
-        let (mut acc, mut bits, mut at) = (0u64, 0u32, 0usize);
-        for &v in &self.group {
-            acc |= (v as u64) << bits;
-            bits += w;
-            while bits >= 8 {
-                bytes[at] = acc as u8;
-                at += 1;
-                acc >>= 8;
-                bits -= 8;
-            }
-        }
-        self.out.extend_from_slice(&bytes[..w as usize]);
+        let acc = self.group.iter().enumerate().fold(0u128, |acc, (i, &v)| acc | (v as u128) << (i as u32 * w));
+        self.out.extend_from_slice(&acc.to_le_bytes()[..w as usize]);
         self.pending = 0;
         self.groups += 1;
         // A one-byte header counts at most 63 groups.

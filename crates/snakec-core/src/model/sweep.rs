@@ -1338,27 +1338,32 @@ impl Plan {
     /// (which it may empty), in row order, while the next batch is computed. Memory
     /// stays that of two batches whatever the range. Without `values` the varied
     /// fields' columns are left empty, for a writer that makes them from `Table::runs`.
-    pub fn run_columns(
+    /// `prepare` runs on the worker thread that computed a chunk, with a slot of the
+    /// writer's own (`E`) that `write` then gets with the chunk: for work a writer can
+    /// do in parallel, such as encoding.
+    pub fn run_columns<E: Default + Send>(
         &self,
         range: std::ops::Range<u64>,
         collect: bool,
         values: bool,
-        write: &mut (dyn FnMut(&mut Table) -> std::io::Result<()> + Send),
+        prepare: &(dyn Fn(&Table, &mut E) + Sync),
+        write: &mut (dyn FnMut(&mut Table, &mut E) -> std::io::Result<()> + Send),
         progress: &(dyn Fn(u64) + Sync),
     ) -> std::io::Result<(Stats, Vec<f64>, Option<Vec<Diagnostic>>)> {
         let width = self.axes.len() + self.metrics.len();
         let mut out = Outcome::default();
         self.pipeline(
             range,
-            &|slot: &mut ColumnSlot, r| {
+            &|slot: &mut ColumnSlot<E>, r| {
                 if slot.table.columns.len() != width {
                     slot.table = Table::empty(width);
                 }
                 slot.sink.clear();
                 self.table_into(r, &mut slot.table, collect.then_some(&mut slot.sink), values);
+                prepare(&slot.table, &mut slot.extra);
             },
-            &mut |slot: &mut ColumnSlot| {
-                write(&mut slot.table)?;
+            &mut |slot: &mut ColumnSlot<E>| {
+                write(&mut slot.table, &mut slot.extra)?;
                 out.add(slot.table.stats, &slot.sink, &mut slot.table.first_error);
                 Ok(())
             },
@@ -1436,11 +1441,12 @@ impl Outcome {
     }
 }
 
-/// One chunk's columns, for [`Plan::run_columns`].
+/// One chunk's columns, for [`Plan::run_columns`], and what its writer prepared.
 #[derive(Default)]
-struct ColumnSlot {
+struct ColumnSlot<E> {
     table: Table,
     sink: Vec<f64>,
+    extra: E,
 }
 
 /// The fast path's kept verdicts: each gate's (true: it refuses) and all of theirs
