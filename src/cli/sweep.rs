@@ -152,8 +152,9 @@ pub fn run(a: SweepArgs) -> Exit {
         Ok(x) => x,
         Err(e) => return usage_error(format!("cannot write {}: {e}", out_path.display())),
     };
-    // Chunks arrive as large strings or column chunks; a buffer of 1 MB keeps the
-    // writes few.
+    // Chunks arrive as large strings, or column chunks copied through in 8 kB pieces;
+    // a buffer of 1 MB keeps the writes few (8 kB writes cost more system time than
+    // the copy saves).
     let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
     let started = std::time::Instant::now();
     let collect = a.plot.is_some();

@@ -314,7 +314,7 @@ impl Layout {
             columns.push(Kind::Grid {
                 axis: k,
                 dict: dict.then_some((lo, hi)),
-                indices: Hybrid::new(bit_width(size)),
+                indices: Hybrid::new(bit_width(size), page_rows),
                 plain: Vec::new(),
                 lo: u64::MAX,
                 hi: 0,
@@ -324,7 +324,7 @@ impl Layout {
         for index in 0..self.metrics {
             columns.push(Kind::Metric {
                 index,
-                levels: Hybrid::new(1),
+                levels: Hybrid::new(1, 0),
                 values: metric_page(page_rows),
                 nulls: 0,
                 min: f64::INFINITY,
@@ -669,8 +669,10 @@ struct Hybrid {
 }
 
 impl Hybrid {
-    fn new(width: u8) -> Hybrid {
-        Hybrid { width, out: Vec::new(), group: [0; 8], pending: 0, header: None, groups: 0 }
+    /// An encoder with room for `rows` bit-packed values.
+    fn new(width: u8, rows: usize) -> Hybrid {
+        let out = Vec::with_capacity(rows * width as usize / 8 + rows / 504 + 16);
+        Hybrid { width, out, group: [0; 8], pending: 0, header: None, groups: 0 }
     }
 
     /// One value, bit-packed.
@@ -756,7 +758,8 @@ impl Hybrid {
             self.put(0);
         }
         self.close_packed();
-        std::mem::take(&mut self.out)
+        let room = self.out.capacity();
+        std::mem::replace(&mut self.out, Vec::with_capacity(room))
     }
 }
 

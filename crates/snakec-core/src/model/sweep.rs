@@ -1457,7 +1457,7 @@ struct Verdicts {
 }
 
 /// Points evaluated together by [`Plan::evaluate`], row-major.
-const BLOCK: usize = 256;
+const BLOCK: usize = 1024;
 
 /// One block of points: grid indices, grid values, metrics and validity.
 struct Block {
