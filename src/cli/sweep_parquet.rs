@@ -369,7 +369,7 @@ fn covered(row: u64, n: u64, s: u64, c: u64) -> (u64, u64) {
 /// four so that the loop vectorizes.
 fn finite_range(xs: &[f64]) -> Option<(f64, f64)> {
     let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
-    // x - x is 0 for a finite x and NaN otherwise.
+    // x · 0 is ±0 for a finite x and NaN otherwise.
     let mut finite = [0.0f64; 4];
     let chunks = xs.chunks_exact(4);
     let rest = chunks.remainder();
@@ -377,13 +377,13 @@ fn finite_range(xs: &[f64]) -> Option<(f64, f64)> {
         for k in 0..4 {
             lo[k] = if c[k] < lo[k] { c[k] } else { lo[k] };
             hi[k] = if c[k] > hi[k] { c[k] } else { hi[k] };
-            finite[k] += c[k] - c[k];
+            finite[k] += c[k] * 0.0;
         }
     }
     for &x in rest {
         lo[0] = if x < lo[0] { x } else { lo[0] };
         hi[0] = if x > hi[0] { x } else { hi[0] };
-        finite[0] += x - x;
+        finite[0] += x * 0.0;
     }
     (finite.iter().all(|&f| f == 0.0))
         .then(|| (lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)), hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))))
