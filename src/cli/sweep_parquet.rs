@@ -72,9 +72,23 @@ pub fn schema(plan: &Plan, shard: (u64, u64)) -> Schema {
     Schema::new_with_metadata(fields, meta)
 }
 
-/// Bytes per valid row, for the size a run states before it starts: 8 per column.
+/// Bytes per valid row, for the size a run states before it starts: 8 per metric and
+/// per plain varied field, the bit width of its indices for a varied field with a
+/// dictionary (next to nothing for one that changes only every few rows).
 pub fn bytes_per_row(plan: &Plan) -> f64 {
-    8.0 * (plan.axes.len() + plan.metrics.len()) as f64
+    let mut stride = 1u64;
+    let mut bytes = 8.0 * plan.metrics.len() as f64;
+    for a in plan.axes.iter().rev() {
+        let values = (a.count as u64).min(ROW_GROUP / stride + 1);
+        let dict = !a.words.is_empty() || (values <= DICT_MAX && values * 4 <= ROW_GROUP);
+        bytes += match (dict, stride) {
+            (false, _) => 8.0,
+            (true, s) if s < 8 => bit_width(values) as f64 / 8.0,
+            (true, _) => 0.0,
+        };
+        stride = stride.saturating_mul(a.count as u64);
+    }
+    bytes
 }
 
 fn io(e: parquet::errors::ParquetError) -> std::io::Error {
