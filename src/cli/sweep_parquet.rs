@@ -3,25 +3,47 @@
 //!
 //! Every column is Float64 (a field varied over words is Utf8): the varied fields
 //! (never null) in SI, then the metrics, where a value the CSV leaves empty (no value,
-//! or not finite) is null. Each numeric field's metadata has its `unit`; the file's metadata has the design's name, the `--vary`
-//! texts, the metrics, the shard and the snakec version. Chunks arrive from
-//! [`Plan::run_columns`] in row order and are encoded as they come, so a row group
-//! (about a million rows) is the most that is held in memory. Pages are plain and
-//! uncompressed: the encoder runs on one thread beside the model, and a codec would
-//! take it longer per row than the model takes (docs/sweep.md has the sizes).
+//! or not finite) is null. Each numeric field's metadata has its `unit`; the file's
+//! metadata has the design's name, the `--vary` texts, the metrics, the shard and the
+//! snakec version.
+//!
+//! The pages are encoded here rather than by arrow-rs's column writers, because the
+//! grid is known: a varied field's value at a grid row is its axis's value at the row's
+//! index, so its column is the dictionary of the axis's values in the row group and
+//! the indices, run-length encoded where they repeat (the outer axes) and bit-packed
+//! where they count (the innermost), without hashing a value. Metrics are plain pages.
+//! A row group holds the valid rows of 2²⁰ grid points; chunks arrive from
+//! [`Plan::run_columns`] in row order and are encoded as they come, so a row group is
+//! the most that is held in memory. The parquet crate writes the page headers and the
+//! footer.
 
-use arrow_array::{ArrayRef, Float64Array, RecordBatch, StringArray};
-use arrow_schema::{DataType, Field, Schema, SchemaRef};
-use parquet::arrow::ArrowWriter;
-use parquet::basic::Compression;
-use parquet::file::properties::{EnabledStatistics, WriterProperties};
-use snakec_core::model::sweep::{Plan, Table, METRICS};
+use arrow_schema::{DataType, Field, Schema};
+use bytes::Bytes;
+use parquet::arrow::{add_encoded_arrow_schema_to_metadata, ArrowSchemaConverter};
+use parquet::basic::{Compression, Encoding, PageType};
+use parquet::column::page::{CompressedPage, Page, PageWriter};
+use parquet::column::writer::ColumnCloseResult;
+use parquet::data_type::ByteArray;
+use parquet::file::metadata::{ColumnChunkMetaData, PageEncodingStats};
+use parquet::file::properties::WriterProperties;
+use parquet::file::reader::{ChunkReader, Length};
+use parquet::file::statistics::{Statistics, ValueStatistics};
+use parquet::file::writer::{SerializedFileWriter, SerializedPageWriter, TrackedWrite};
+use snakec_core::model::sweep::{Axis, Plan, Table, METRICS};
 use std::collections::HashMap;
 use std::io::Write;
 use std::sync::Arc;
 
-/// Rows per row group: large enough for fast scans, small enough to hold in memory.
-const ROW_GROUP: usize = 1 << 20;
+/// Grid points per row group: large enough for fast scans, small enough to hold in
+/// memory.
+const ROW_GROUP: u64 = 1 << 20;
+
+/// Rows per data page (1 MB of a Float64 column).
+const PAGE_ROWS: usize = 1 << 17;
+
+/// Most values a varied field's dictionary may have; beyond it the column is plain.
+/// The indices' bit width is then at most 16.
+const DICT_MAX: u64 = 1 << 16;
 
 /// The Arrow schema of a sweep's Parquet file.
 pub fn schema(plan: &Plan, shard: (u64, u64)) -> Schema {
@@ -50,69 +72,728 @@ pub fn schema(plan: &Plan, shard: (u64, u64)) -> Schema {
     Schema::new_with_metadata(fields, meta)
 }
 
-/// Bytes per valid row, for the size a run states before it starts: 8 per column.
+/// Bytes per valid row, for the size a run states before it starts: 8 per metric and
+/// per plain varied field, the bit width of its indices for a varied field with a
+/// dictionary (next to nothing for one that changes only every few rows).
 pub fn bytes_per_row(plan: &Plan) -> f64 {
-    8.0 * (plan.axes.len() + plan.metrics.len()) as f64
-}
-
-/// A Parquet file being written, a chunk of rows at a time.
-pub struct ParquetOut<W: Write + Send> {
-    writer: ArrowWriter<W>,
-    schema: SchemaRef,
-    axes: usize,
-    /// The words of each axis varied over words (empty for a numeric axis).
-    words: Vec<Vec<&'static str>>,
+    let mut stride = 1u64;
+    let mut bytes = 8.0 * plan.metrics.len() as f64;
+    for a in plan.axes.iter().rev() {
+        let values = (a.count as u64).min(ROW_GROUP / stride + 1);
+        let dict = !a.words.is_empty() || (values <= DICT_MAX && values * 4 <= ROW_GROUP);
+        bytes += match (dict, stride) {
+            (false, _) => 8.0,
+            (true, s) if s < 8 => bit_width(values) as f64 / 8.0,
+            (true, _) => 0.0,
+        };
+        stride = stride.saturating_mul(a.count as u64);
+    }
+    bytes
 }
 
 fn io(e: parquet::errors::ParquetError) -> std::io::Error {
     std::io::Error::other(e)
 }
 
+/// A Parquet file being written, a chunk of rows at a time.
+pub struct ParquetOut<W: Write + Send> {
+    file: SerializedFileWriter<W>,
+    layout: Arc<Layout>,
+    group: Option<Group>,
+    /// Column chunk buffers, kept from one row group to the next.
+    spare: Vec<Vec<u8>>,
+}
+
+/// What the encoding needs of the sweep: its axes and where its rows lie.
+struct Layout {
+    axes: Vec<Axis>,
+    /// Grid rows between consecutive indices of each axis.
+    strides: Vec<u64>,
+    metrics: usize,
+    range: std::ops::Range<u64>,
+}
+
+/// Encodes chunks into pages on the worker threads ([`Plan::run_columns`]'s `prepare`).
+pub struct Encoder(Arc<Layout>);
+
+/// One chunk's pages, encoded by an [`Encoder`] (none when the chunk was too small for
+/// a page of its own, and [`ParquetOut::write`] encodes it with its neighbours).
+#[derive(Default)]
+pub struct Prepared {
+    rows: usize,
+    pages: Vec<(Bytes, Encoding)>,
+    /// The pages' columns, for their statistics.
+    columns: Vec<Kind>,
+}
+
+/// Fewest rows a chunk has for its own pages.
+const PREPARED_MIN: usize = 1024;
+
+/// The row group being encoded.
+struct Group {
+    /// Its grid rows.
+    end: u64,
+    rows: usize,
+    /// Rows in the current page.
+    page_rows: usize,
+    columns: Vec<Column>,
+}
+
+/// One column chunk being encoded: its pages so far and the current page.
+struct Column {
+    out: TrackedWrite<Vec<u8>>,
+    dict_offset: Option<i64>,
+    data_offset: Option<i64>,
+    data_pages: i32,
+    kind: Kind,
+}
+
+enum Kind {
+    /// A varied field, as indices into its dictionary (`Some((lo, hi))`: the axis's
+    /// values at indices `lo..=hi`), or plain
+    /// values; with the range of indices its rows have.
+    Grid { axis: usize, dict: Option<(u64, u64)>, indices: Hybrid, plain: Vec<u8>, lo: u64, hi: u64, seen: Vec<bool> },
+    /// Metric `index`: definition levels, the values that are not null, and their range.
+    Metric { index: usize, levels: Hybrid, values: Vec<u8>, nulls: u64, min: f64, max: f64 },
+}
+
+/// Room left before a metric page's values for its definition levels, so that a page
+/// without nulls needs no copy.
+const LEVEL_ROOM: usize = 16;
+
 impl<W: Write + Send> ParquetOut<W> {
-    pub fn new(out: W, plan: &Plan, shard: (u64, u64)) -> std::io::Result<Self> {
-        let schema = Arc::new(schema(plan, shard));
-        let props = WriterProperties::builder()
+    pub fn new(out: W, plan: &Plan, shard: (u64, u64), range: std::ops::Range<u64>) -> std::io::Result<Self> {
+        let schema = schema(plan, shard);
+        let mut props = WriterProperties::builder()
             .set_compression(Compression::UNCOMPRESSED)
-            // A dictionary would shrink the grid columns, but hashing every value costs
-            // more than the model.
-            .set_dictionary_enabled(false)
-            .set_statistics_enabled(EnabledStatistics::Chunk)
-            .set_max_row_group_row_count(Some(ROW_GROUP))
             .set_created_by(format!("snakec {}", env!("CARGO_PKG_VERSION")))
             .build();
-        let writer = ArrowWriter::try_new(out, schema.clone(), Some(props)).map_err(io)?;
-        let words = plan.axes.iter().map(|a| a.words.clone()).collect();
-        Ok(ParquetOut { writer, schema, axes: plan.axes.len(), words })
+        add_encoded_arrow_schema_to_metadata(&schema, &mut props);
+        let descr = ArrowSchemaConverter::new().convert(&schema).map_err(io)?;
+        let file = SerializedFileWriter::new(out, descr.root_schema_ptr(), Arc::new(props)).map_err(io)?;
+        let mut strides = vec![1u64; plan.axes.len()];
+        for k in (0..plan.axes.len().saturating_sub(1)).rev() {
+            strides[k] = strides[k + 1] * plan.axes[k + 1].count as u64;
+        }
+        let layout = Layout { axes: plan.axes.clone(), strides, metrics: plan.metrics.len(), range };
+        Ok(ParquetOut { file, layout: Arc::new(layout), group: None, spare: Vec::new() })
     }
 
-    /// Encodes one chunk's rows; takes its columns.
-    pub fn write(&mut self, t: &mut Table) -> std::io::Result<()> {
-        if t.columns.first().is_none_or(|c| c.is_empty()) {
+    /// The encoder for the worker threads.
+    pub fn encoder(&self) -> Encoder {
+        Encoder(self.layout.clone())
+    }
+
+    /// Writes one chunk's rows (`t.runs` names their grid rows; the varied fields'
+    /// columns may be empty): its prepared pages, or else its rows into the pages
+    /// being encoded.
+    pub fn write(&mut self, t: &mut Table, prepared: &mut Prepared) -> std::io::Result<()> {
+        if prepared.rows > 0 {
+            let row = t.runs[0].0;
+            self.enter_group(row)?;
+            let Some(g) = self.group.as_mut() else { unreachable!("a row group was started") };
+            if g.page_rows > 0 {
+                g.flush_page()?;
+            }
+            for ((col, (buf, encoding)), kind) in
+                g.columns.iter_mut().zip(prepared.pages.drain(..)).zip(&prepared.columns)
+            {
+                col.write_data_page(buf, encoding, prepared.rows)?;
+                col.kind.merge(kind);
+            }
+            g.rows += prepared.rows;
+            prepared.rows = 0;
             return Ok(());
         }
-        let columns: Vec<ArrayRef> = t
-            .columns
-            .iter_mut()
-            .enumerate()
-            .map(|(k, c)| {
-                let values = std::mem::take(c);
-                // A word axis comes as indices into its words.
-                if let Some(words) = self.words.get(k).filter(|w| !w.is_empty()) {
-                    return Arc::new(StringArray::from_iter_values(values.iter().map(|&i| words[i as usize])))
-                        as ArrayRef;
+        let metrics = &t.columns[self.layout.axes.len()..];
+        let mut pos = 0usize;
+        for &(first, count) in &t.runs {
+            let (mut row, end) = (first, first + count as u64);
+            while row < end {
+                self.enter_group(row)?;
+                let Some(g) = self.group.as_mut() else { unreachable!("a row group was started") };
+                let m = (end - row).min(g.end - row).min((PAGE_ROWS - g.page_rows) as u64) as usize;
+                for col in g.columns.iter_mut() {
+                    col.kind.append(&self.layout, row, m, metrics, pos);
                 }
-                // A metric the CSV leaves empty is null here.
-                let nulls = (k >= self.axes && values.iter().any(|x| !x.is_finite()))
-                    .then(|| values.iter().map(|x| x.is_finite()).collect::<arrow_buffer::NullBuffer>());
-                Arc::new(Float64Array::new(values.into(), nulls)) as ArrayRef
-            })
-            .collect();
-        let batch = RecordBatch::try_new(self.schema.clone(), columns).map_err(std::io::Error::other)?;
-        self.writer.write(&batch).map_err(io)
+                g.rows += m;
+                g.page_rows += m;
+                pos += m;
+                row += m as u64;
+                if g.page_rows == PAGE_ROWS {
+                    g.flush_page()?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Makes the row group of grid row `row` the current one.
+    fn enter_group(&mut self, row: u64) -> std::io::Result<()> {
+        if self.group.as_ref().is_none_or(|g| row >= g.end) {
+            self.finish_group()?;
+            self.start_group(row)?;
+        }
+        Ok(())
+    }
+
+    /// Starts the row group of grid row `row`, with the dictionary pages.
+    fn start_group(&mut self, row: u64) -> std::io::Result<()> {
+        let (g0, g1) = self.layout.group(row);
+        let mut columns = Vec::new();
+        for kind in self.layout.columns(g0, g1, PAGE_ROWS) {
+            let dict = self.layout.dictionary(&kind);
+            let mut c = Column::new(self.spare.pop().unwrap_or_default(), kind);
+            if let Some(page) = dict {
+                c.dict_offset = Some(c.write_page(page)? as i64);
+            }
+            columns.push(c);
+        }
+        self.group = Some(Group { end: g1, rows: 0, page_rows: 0, columns });
+        Ok(())
+    }
+
+    /// Writes the current row group, if it has rows.
+    fn finish_group(&mut self) -> std::io::Result<()> {
+        let Some(mut g) = self.group.take() else { return Ok(()) };
+        if g.rows == 0 {
+            return Ok(());
+        }
+        if g.page_rows > 0 {
+            g.flush_page()?;
+        }
+        let descrs: Vec<_> = (0..g.columns.len()).map(|c| self.file.schema_descr().column(c)).collect();
+        let mut rg = self.file.next_row_group().map_err(io)?;
+        for (col, descr) in g.columns.into_iter().zip(descrs) {
+            let (close, buf) = col.close(descr, &self.layout.axes, g.rows as u64)?;
+            rg.append_column(&Chunk(&buf), close).map_err(io)?;
+            let mut buf = buf;
+            buf.clear();
+            self.spare.push(buf);
+        }
+        rg.close().map_err(io)?;
+        Ok(())
     }
 
     /// Writes the last row group and the footer, and returns the output.
-    pub fn finish(self) -> std::io::Result<W> {
-        self.writer.into_inner().map_err(io)
+    pub fn finish(mut self) -> std::io::Result<W> {
+        self.finish_group()?;
+        self.file.into_inner().map_err(io)
+    }
+}
+
+impl Encoder {
+    /// Encodes a chunk's rows as one page per column, when they are enough for a page
+    /// and lie in one row group.
+    pub fn prepare(&self, t: &Table, out: &mut Prepared) {
+        let l = &self.0;
+        out.rows = 0;
+        let metrics = &t.columns[l.axes.len()..];
+        let rows = metrics.first().map_or(0, Vec::len);
+        let (Some(first), Some(last)) = (t.runs.first(), t.runs.last()) else { return };
+        let (g0, g1) = l.group(first.0);
+        if !(PREPARED_MIN..=PAGE_ROWS).contains(&rows) || last.0 + last.1 as u64 > g1 {
+            return;
+        }
+        let mut columns = l.columns(g0, g1, rows);
+        let mut pos = 0;
+        for &(row, count) in &t.runs {
+            for c in columns.iter_mut() {
+                c.append(l, row, count as usize, metrics, pos);
+            }
+            pos += count as usize;
+        }
+        out.pages = columns.iter_mut().map(Kind::take_page).collect();
+        out.columns = columns;
+        out.rows = rows;
+    }
+}
+
+impl Layout {
+    /// The grid rows of the row group of grid row `row`.
+    fn group(&self, row: u64) -> (u64, u64) {
+        let g0 = self.range.start + (row - self.range.start) / ROW_GROUP * ROW_GROUP;
+        (g0, (g0 + ROW_GROUP).min(self.range.end))
+    }
+
+    /// Empty columns for pages of up to `page_rows` rows of the row group `g0..g1`:
+    /// each varied field's dictionary is its axis's values at the indices the group's
+    /// grid rows can have.
+    fn columns(&self, g0: u64, g1: u64, page_rows: usize) -> Vec<Kind> {
+        let mut columns = Vec::new();
+        for (k, a) in self.axes.iter().enumerate() {
+            let (lo, hi) = covered(g0, g1 - g0, self.strides[k], a.count as u64);
+            let size = hi - lo + 1;
+            let dict = !a.words.is_empty() || (size <= DICT_MAX && size * 4 <= g1 - g0);
+            columns.push(Kind::Grid {
+                axis: k,
+                dict: dict.then_some((lo, hi)),
+                indices: Hybrid::new(bit_width(size), page_rows),
+                plain: Vec::new(),
+                lo: u64::MAX,
+                hi: 0,
+                seen: vec![false; a.words.len()],
+            });
+        }
+        for index in 0..self.metrics {
+            columns.push(Kind::Metric {
+                index,
+                levels: Hybrid::new(1, 0),
+                values: metric_page(page_rows),
+                nulls: 0,
+                min: f64::INFINITY,
+                max: f64::NEG_INFINITY,
+            });
+        }
+        columns
+    }
+
+    /// A dictionary column's dictionary page.
+    fn dictionary(&self, kind: &Kind) -> Option<Page> {
+        let Kind::Grid { axis, dict: Some((lo, hi)), .. } = kind else { return None };
+        let a = &self.axes[*axis];
+        let mut buf = Vec::new();
+        for i in *lo..=*hi {
+            match a.words.get(i as usize) {
+                Some(w) => {
+                    buf.extend_from_slice(&(w.len() as u32).to_le_bytes());
+                    buf.extend_from_slice(w.as_bytes());
+                }
+                None => buf.extend_from_slice(&a.value(i as usize).to_le_bytes()),
+            }
+        }
+        let num_values = (hi - lo + 1) as u32;
+        Some(Page::DictionaryPage { buf: buf.into(), num_values, encoding: Encoding::PLAIN, is_sorted: false })
+    }
+}
+
+/// The lowest and highest index of an axis (stride `s`, `c` values) over the `n` grid
+/// rows from `row`: a range that wraps covers them all.
+fn covered(row: u64, n: u64, s: u64, c: u64) -> (u64, u64) {
+    let (q0, q1) = (row / s, (row + n - 1) / s);
+    let (a, b) = (q0 % c, q1 % c);
+    if q1 - q0 + 1 >= c || a > b {
+        (0, c - 1)
+    } else {
+        (a, b)
+    }
+}
+
+/// The least and greatest of values that are all finite (else `None`), in lanes of
+/// four so that the loop vectorizes.
+fn finite_range(xs: &[f64]) -> Option<(f64, f64)> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
+    // x · 0 is ±0 for a finite x and NaN otherwise.
+    let mut finite = [0.0f64; 4];
+    let chunks = xs.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            lo[k] = if c[k] < lo[k] { c[k] } else { lo[k] };
+            hi[k] = if c[k] > hi[k] { c[k] } else { hi[k] };
+            finite[k] += c[k] * 0.0;
+        }
+    }
+    for &x in rest {
+        lo[0] = if x < lo[0] { x } else { lo[0] };
+        hi[0] = if x > hi[0] { x } else { hi[0] };
+        finite[0] += x * 0.0;
+    }
+    (finite.iter().all(|&f| f == 0.0))
+        .then(|| (lo.iter().fold(f64::INFINITY, |a, &b| a.min(b)), hi.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))))
+}
+
+/// Bits for the indices `0..size` (at least one).
+fn bit_width(size: u64) -> u8 {
+    (64 - (size.max(2) - 1).leading_zeros()) as u8
+}
+
+impl Group {
+    /// Ends the current page of every column.
+    fn flush_page(&mut self) -> std::io::Result<()> {
+        let n = std::mem::take(&mut self.page_rows);
+        for col in self.columns.iter_mut() {
+            let (buf, encoding) = col.kind.take_page();
+            col.write_data_page(buf, encoding, n)?;
+        }
+        Ok(())
+    }
+}
+
+impl Kind {
+    /// Appends `m` valid rows, grid rows `row..row + m`, whose metrics are
+    /// `metrics[j][pos..pos + m]`.
+    fn append(&mut self, l: &Layout, row: u64, m: usize, metrics: &[Vec<f64>], pos: usize) {
+        match self {
+            Kind::Grid { axis, dict, indices, plain, lo, hi, seen } => {
+                let (a, s, c) = (&l.axes[*axis], l.strides[*axis], l.axes[*axis].count as u64);
+                let (x, y) = covered(row, m as u64, s, c);
+                (*lo, *hi) = ((*lo).min(x), (*hi).max(y));
+                if !seen.is_empty() {
+                    let (q0, q1) = (row / s, (row + m as u64 - 1) / s);
+                    for q in q0..=q1.min(q0 + c) {
+                        seen[(q % c) as usize] = true;
+                    }
+                }
+                let mut i = (row / s) % c;
+                let mut off = row % s;
+                let mut left = m as u64;
+                if s == 1 {
+                    // The innermost axis counts: one index a row, in runs up to its end.
+                    while left > 0 {
+                        let take = (c - i).min(left);
+                        match dict {
+                            Some((d, _)) => indices.put_counting((i - *d) as u32, take as usize),
+                            None => {
+                                (i..i + take).for_each(|j| plain.extend_from_slice(&a.value(j as usize).to_le_bytes()))
+                            }
+                        }
+                        left -= take;
+                        i = (i + take) % c;
+                    }
+                    return;
+                }
+                while left > 0 {
+                    let take = (s - off).min(left);
+                    match dict {
+                        Some((d, _)) => indices.put_run((i - *d) as u32, take as usize),
+                        None => {
+                            let v = a.value(i as usize).to_le_bytes();
+                            for _ in 0..take {
+                                plain.extend_from_slice(&v);
+                            }
+                        }
+                    }
+                    left -= take;
+                    off = 0;
+                    i += 1;
+                    if i == c {
+                        i = 0;
+                    }
+                }
+            }
+            Kind::Metric { index, levels, values, nulls, min, max } => {
+                let xs = &metrics[*index][pos..pos + m];
+                let (mut lo, mut hi) = (*min, *max);
+                if let Some((l, h)) = finite_range(xs) {
+                    levels.put_run(1, m);
+                    let at = values.len();
+                    values.resize(at + 8 * m, 0);
+                    for (d, x) in values[at..].chunks_exact_mut(8).zip(xs) {
+                        d.copy_from_slice(&x.to_le_bytes());
+                    }
+                    (lo, hi) = (lo.min(l), hi.max(h));
+                } else {
+                    // A metric the CSV leaves empty is null here: a level 0 and no value.
+                    for &x in xs {
+                        if x.is_finite() {
+                            levels.put(1);
+                            values.extend_from_slice(&x.to_le_bytes());
+                            lo = lo.min(x);
+                            hi = hi.max(x);
+                        } else {
+                            levels.put(0);
+                            *nulls += 1;
+                        }
+                    }
+                }
+                (*min, *max) = (lo, hi);
+            }
+        }
+    }
+
+    /// The current page's data and encoding; the column is empty again (its statistics
+    /// stay).
+    fn take_page(&mut self) -> (Bytes, Encoding) {
+        match self {
+            Kind::Grid { dict: Some(_), indices, .. } => {
+                let mut buf = vec![indices.width];
+                buf.extend_from_slice(&indices.finish());
+                (buf.into(), Encoding::RLE_DICTIONARY)
+            }
+            Kind::Grid { dict: None, plain, .. } => (std::mem::take(plain).into(), Encoding::PLAIN),
+            Kind::Metric { levels, values, .. } => {
+                // Version 1 pages: the levels' length, the levels, the values.
+                let lv = levels.finish();
+                let cap = values.capacity().saturating_sub(LEVEL_ROOM) / 8;
+                let mut page = std::mem::replace(values, metric_page(cap));
+                let head = 4 + lv.len();
+                let buf = if head <= LEVEL_ROOM {
+                    let at = LEVEL_ROOM - head;
+                    page[at..at + 4].copy_from_slice(&(lv.len() as u32).to_le_bytes());
+                    page[at + 4..LEVEL_ROOM].copy_from_slice(&lv);
+                    Bytes::from(page).slice(at..)
+                } else {
+                    let mut buf = Vec::with_capacity(head + page.len() - LEVEL_ROOM);
+                    buf.extend_from_slice(&(lv.len() as u32).to_le_bytes());
+                    buf.extend_from_slice(&lv);
+                    buf.extend_from_slice(&page[LEVEL_ROOM..]);
+                    buf.into()
+                };
+                (buf, Encoding::PLAIN)
+            }
+        }
+    }
+
+    /// Adds the statistics of another page of the same column.
+    fn merge(&mut self, other: &Kind) {
+        match (self, other) {
+            (Kind::Grid { lo, hi, seen, .. }, Kind::Grid { lo: l, hi: h, seen: s, .. }) => {
+                (*lo, *hi) = ((*lo).min(*l), (*hi).max(*h));
+                for (a, b) in seen.iter_mut().zip(s) {
+                    *a |= *b;
+                }
+            }
+            (Kind::Metric { nulls, min, max, .. }, Kind::Metric { nulls: n, min: l, max: h, .. }) => {
+                *nulls += n;
+                (*min, *max) = (min.min(*l), max.max(*h));
+            }
+            _ => {}
+        }
+    }
+}
+
+impl Column {
+    fn new(buf: Vec<u8>, kind: Kind) -> Column {
+        Column { out: TrackedWrite::new(buf), dict_offset: None, data_offset: None, data_pages: 0, kind }
+    }
+
+    /// Writes a page (header and data) to the chunk; returns its offset in the chunk.
+    fn write_page(&mut self, page: Page) -> std::io::Result<u64> {
+        let size = page.buffer().len();
+        let spec = SerializedPageWriter::new(&mut self.out).write_page(CompressedPage::new(page, size)).map_err(io)?;
+        Ok(spec.offset)
+    }
+
+    /// Writes a data page of `rows` rows.
+    fn write_data_page(&mut self, buf: Bytes, encoding: Encoding, rows: usize) -> std::io::Result<()> {
+        let page = Page::DataPage {
+            buf,
+            num_values: rows as u32,
+            encoding,
+            def_level_encoding: Encoding::RLE,
+            rep_level_encoding: Encoding::RLE,
+            statistics: None,
+        };
+        let offset = self.write_page(page)?;
+        self.data_offset.get_or_insert(offset as i64);
+        self.data_pages += 1;
+        Ok(())
+    }
+
+    /// The chunk's bytes and what the row group needs to know of them.
+    fn close(
+        self,
+        descr: parquet::schema::types::ColumnDescPtr,
+        axes: &[Axis],
+        rows: u64,
+    ) -> std::io::Result<(ColumnCloseResult, Vec<u8>)> {
+        let Column { out, dict_offset, data_offset, data_pages, kind } = self;
+        let buf = out.into_inner().map_err(io)?;
+        let size = buf.len() as i64;
+        let data_page = |encoding| PageEncodingStats { page_type: PageType::DATA_PAGE, encoding, count: data_pages };
+        let (encodings, pages, statistics) = match kind {
+            Kind::Grid { axis, dict, lo, hi, seen, .. } => {
+                let a = &axes[axis];
+                let statistics: Statistics = if a.words.is_empty() {
+                    let (x, y) = (a.value(lo as usize), a.value(hi as usize));
+                    let (min, max) = zero_signs(x.min(y), x.max(y));
+                    ValueStatistics::new(Some(min), Some(max), None, Some(0), false)
+                        .with_backwards_compatible_min_max(true)
+                        .into()
+                } else {
+                    let present = a.words.iter().zip(&seen).filter(|w| *w.1).map(|w| *w.0);
+                    let min = present.clone().min().map(ByteArray::from);
+                    let max = present.max().map(ByteArray::from);
+                    ValueStatistics::new(min, max, None, Some(0), false).into()
+                };
+                match dict {
+                    Some(_) => (
+                        vec![Encoding::PLAIN, Encoding::RLE_DICTIONARY],
+                        vec![
+                            PageEncodingStats {
+                                page_type: PageType::DICTIONARY_PAGE,
+                                encoding: Encoding::PLAIN,
+                                count: 1,
+                            },
+                            data_page(Encoding::RLE_DICTIONARY),
+                        ],
+                        statistics,
+                    ),
+                    None => (vec![Encoding::PLAIN], vec![data_page(Encoding::PLAIN)], statistics),
+                }
+            }
+            Kind::Metric { nulls, min, max, .. } => {
+                let (min, max) = if min <= max { zero_signs(min, max) } else { (f64::NAN, f64::NAN) };
+                let has = min.is_finite();
+                let statistics = ValueStatistics::new(has.then_some(min), has.then_some(max), None, Some(nulls), false)
+                    .with_backwards_compatible_min_max(true)
+                    .into();
+                (vec![Encoding::PLAIN, Encoding::RLE], vec![data_page(Encoding::PLAIN)], statistics)
+            }
+        };
+        let metadata = ColumnChunkMetaData::builder(descr)
+            .set_compression(Compression::UNCOMPRESSED)
+            .set_encodings(encodings)
+            .set_page_encoding_stats(pages)
+            .set_total_compressed_size(size)
+            .set_total_uncompressed_size(size)
+            .set_num_values(rows as i64)
+            .set_data_page_offset(data_offset.unwrap_or(0))
+            .set_dictionary_page_offset(dict_offset)
+            .set_statistics(statistics)
+            .build()
+            .map_err(io)?;
+        let close = ColumnCloseResult {
+            bytes_written: size as u64,
+            rows_written: rows,
+            metadata,
+            bloom_filter: None,
+            column_index: None,
+            offset_index: None,
+        };
+        Ok((close, buf))
+    }
+}
+
+/// An empty metric page: room for the levels, and for `rows` values.
+fn metric_page(rows: usize) -> Vec<u8> {
+    let mut page = Vec::with_capacity(LEVEL_ROOM + 8 * rows);
+    page.resize(LEVEL_ROOM, 0);
+    page
+}
+
+/// Parquet's rule for a zero at either end of a range: the minimum is -0 and the
+/// maximum +0, so that both zeros lie within it.
+fn zero_signs(min: f64, max: f64) -> (f64, f64) {
+    (if min == 0.0 { -0.0 } else { min }, if max == 0.0 { 0.0 } else { max })
+}
+
+/// Parquet's run-length / bit-packed hybrid encoding of small unsigned integers (the
+/// dictionary indices and the definition levels).
+struct Hybrid {
+    width: u8,
+    out: Vec<u8>,
+    /// Values waiting to be packed as a group of eight.
+    group: [u32; 8],
+    pending: usize,
+    /// Where the open bit-packed run's header byte is, and its groups so far.
+    header: Option<usize>,
+    groups: u8,
+}
+
+impl Hybrid {
+    /// An encoder with room for `rows` bit-packed values.
+    fn new(width: u8, rows: usize) -> Hybrid {
+        let out = Vec::with_capacity(rows * width as usize / 8 + rows / 504 + 16);
+        Hybrid { width, out, group: [0; 8], pending: 0, header: None, groups: 0 }
+    }
+
+    /// One value, bit-packed.
+    #[inline]
+    fn put(&mut self, v: u32) {
+        self.group[self.pending] = v;
+        self.pending += 1;
+        if self.pending == 8 {
+            self.pack();
+        }
+    }
+
+    /// `v, v + 1, ..., v + len - 1`, bit-packed.
+    fn put_counting(&mut self, mut v: u32, mut len: usize) {
+        while self.pending != 0 && len > 0 {
+            self.put(v);
+            v += 1;
+            len -= 1;
+        }
+        while len >= 8 {
+            self.group = std::array::from_fn(|i| v + i as u32);
+            self.pack();
+            v += 8;
+            len -= 8;
+        }
+        for j in 0..len as u32 {
+            self.put(v + j);
+        }
+    }
+
+    /// `len` copies of a value: a run when long enough, else bit-packed.
+    fn put_run(&mut self, v: u32, mut len: usize) {
+        while self.pending != 0 && len > 0 {
+            self.put(v);
+            len -= 1;
+        }
+        if len < 8 {
+            for _ in 0..len {
+                self.put(v);
+            }
+            return;
+        }
+        self.close_packed();
+        let mut header = (len as u64) << 1;
+        while header >= 0x80 {
+            self.out.push(header as u8 | 0x80);
+            header >>= 7;
+        }
+        self.out.push(header as u8);
+        self.out.extend_from_slice(&v.to_le_bytes()[..(self.width as usize).div_ceil(8)]);
+    }
+
+    #[inline]
+    fn pack(&mut self) {
+        if self.header.is_none() {
+            self.header = Some(self.out.len());
+            self.out.push(0);
+            self.groups = 0;
+        }
+        // Eight values of w bits are w bytes, least significant bits first; w is at
+        // most 16 (DICT_MAX), so they fit one u128.
+        let w = self.width as u32;
+        let acc = self.group.iter().enumerate().fold(0u128, |acc, (i, &v)| acc | (v as u128) << (i as u32 * w));
+        self.out.extend_from_slice(&acc.to_le_bytes()[..w as usize]);
+        self.pending = 0;
+        self.groups += 1;
+        // A one-byte header counts at most 63 groups.
+        if self.groups == 63 {
+            self.close_packed();
+        }
+    }
+
+    fn close_packed(&mut self) {
+        if let Some(h) = self.header.take() {
+            self.out[h] = (self.groups << 1) | 1;
+        }
+    }
+
+    /// The page's encoded values (the last group padded with zeros, which readers skip
+    /// as they know the page's count); the encoder is empty again.
+    fn finish(&mut self) -> Vec<u8> {
+        while self.pending != 0 {
+            self.put(0);
+        }
+        self.close_packed();
+        let room = self.out.capacity();
+        std::mem::replace(&mut self.out, Vec::with_capacity(room))
+    }
+}
+
+/// A column chunk's bytes, for `append_column`.
+struct Chunk<'a>(&'a [u8]);
+
+impl Length for Chunk<'_> {
+    fn len(&self) -> u64 {
+        self.0.len() as u64
+    }
+}
+
+impl<'a> ChunkReader for Chunk<'a> {
+    type T = &'a [u8];
+
+    fn get_read(&self, start: u64) -> parquet::errors::Result<&'a [u8]> {
+        Ok(&self.0[start as usize..])
+    }
+
+    fn get_bytes(&self, start: u64, length: usize) -> parquet::errors::Result<Bytes> {
+        Ok(Bytes::copy_from_slice(&self.0[start as usize..start as usize + length]))
     }
 }
