@@ -353,7 +353,6 @@ struct Prev {
     ang_mom: f64,
 }
 
-/// R(θ)·v.
 /// The friction force per unit line density along the tangent and the normal for a
 /// sliding velocity (a_t, a_n), and its derivatives [f_t, f_n, ∂f_t/∂a_t, ∂f_t/∂a_n,
 /// ∂f_n/∂a_t, ∂f_n/∂a_n]. μ_l is the longitudinal coefficient at a_t and dμ_l its
@@ -361,11 +360,12 @@ struct Prev {
 /// the smallest coefficient for maximum dissipation (so that neither direction is
 /// smoothed over more than δ).
 #[allow(clippy::too_many_arguments)]
-fn local_friction(law: FrictionLaw, g: f64, mu_l: f64, dmu_l: f64, mu_t: f64, at: f64, an: f64, d2: f64) -> [f64; 6] {
+#[inline(always)]
+fn local_friction<T: Lane>(law: FrictionLaw, g: T, mu_l: T, dmu_l: T, mu_t: T, at: T, an: T, d2: T) -> [T; 6] {
     match law {
         FrictionLaw::Hu => {
             // f = −g(μ_l a_t, μ_t a_n)/q, q = √(a_t² + a_n² + δ²).
-            let iq = 1.0 / (at * at + an * an + d2).sqrt();
+            let iq = T::splat(1.0) / (at * at + an * an + d2).sqrt();
             let iq3 = iq * iq * iq;
             [
                 -g * mu_l * at * iq,
@@ -379,12 +379,12 @@ fn local_friction(law: FrictionLaw, g: f64, mu_l: f64, dmu_l: f64, mu_t: f64, at
         FrictionLaw::MaxDissipation => {
             // f = −g(μ_l² a_t, μ_t² a_n)/Q, Q = √(μ_l² a_t² + μ_t² a_n² + μ²δ²): the
             // force of the ellipse (f_t/μ_l)² + (f_n/μ_t)² = g² whose normal is u.
-            let (l, dl, t) = (mu_l * mu_l, 2.0 * mu_l * dmu_l, mu_t * mu_t);
+            let (l, dl, t) = (mu_l * mu_l, T::splat(2.0) * mu_l * dmu_l, mu_t * mu_t);
             let q = (l * at * at + t * an * an + d2).sqrt();
-            let (iq, iq3) = (1.0 / q, 1.0 / (q * q * q));
+            let (iq, iq3) = (T::splat(1.0) / q, T::splat(1.0) / (q * q * q));
             let (a, b) = (l * at, t * an);
             // ∂Q/∂a_t·Q and ∂Q/∂a_n·Q.
-            let (qt, qn) = (0.5 * dl * at * at + l * at, t * an);
+            let (qt, qn) = (T::splat(0.5) * dl * at * at + l * at, t * an);
             [
                 -g * a * iq,
                 -g * b * iq,
@@ -397,6 +397,321 @@ fn local_friction(law: FrictionLaw, g: f64, mu_l: f64, dmu_l: f64, mu_t: f64, at
     }
 }
 
+/// sin x and cos x without a library call and without branches, so that a loop of
+/// them vectorises: x = kπ/2 + r with |r| ≤ π/4 (π/2 in two parts, Cody–Waite, exact
+/// for |x| < 10⁶), then the Taylor series of sin r to r¹⁷ and cos r to r¹⁸, whose
+/// truncation is below 10⁻¹⁹ there; within 2 ulp of the correctly rounded values.
+#[inline(always)]
+fn sin_cos<T: Lane>(x: T) -> (T, T) {
+    // 2^52 + 2^51: adding and subtracting it rounds to the nearest integer.
+    let round = T::splat(6_755_399_441_055_744.0);
+    let pio2_hi = T::splat(f64::from_bits(0x3FF9_21FB_5440_0000));
+    let pio2_lo = T::splat(f64::from_bits(0x3DD0_B461_1A62_6331));
+    let k = (x * T::splat(std::f64::consts::FRAC_2_PI) + round) - round;
+    let r = (x - k * pio2_hi) - k * pio2_lo;
+    let r2 = r * r;
+    // Coefficients (−1)ⁿ/(2n+1)! and (−1)ⁿ/(2n)!.
+    const S: [f64; 8] = [
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 1_307_674_368_000.0,
+        1.0 / 355_687_428_096_000.0,
+    ];
+    const C: [f64; 9] = [
+        -0.5,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 87_178_291_200.0,
+        1.0 / 20_922_789_888_000.0,
+        -1.0 / 6_402_373_705_728_000.0,
+    ];
+    let mut ps = T::splat(S[7]);
+    for &c in S[..7].iter().rev() {
+        ps = ps * r2 + T::splat(c);
+    }
+    let mut pc = T::splat(C[8]);
+    for &c in C[..8].iter().rev() {
+        pc = pc * r2 + T::splat(c);
+    }
+    let (sr, cr) = (r + r * r2 * ps, T::splat(1.0) + r2 * pc);
+    // The quadrant k mod 4 as m = k − 4·round(k/4) ∈ {−2, −1, 0, 1, 2}; then
+    // sin(r + mπ/2): m = ±1 swaps sin and cos, and the signs follow m.
+    let m = k - T::splat(4.0) * ((T::splat(0.25) * k + round) - round);
+    let (m2, one) = (m * m, T::splat(1.0));
+    let (s, c) = (T::pick(m2, one, cr, sr), T::pick(m2, one, sr, cr));
+    let (four, minus) = (T::splat(4.0), -one);
+    let sign_s = T::pick(m2, four, minus, T::pick(m, minus, minus, one));
+    let sign_c = T::pick(m2, four, minus, T::pick(m, one, minus, one));
+    (s * sign_s, c * sign_c)
+}
+
+/// The smoothed Heaviside of eq 4.7: μ_l = μ_b + (μ_f − μ_b)·H(a_t), and dμ_l/da_t.
+#[inline(always)]
+fn heaviside_mu<T: Lane>(mu_f: T, mu_b: T, at: T, d2: T) -> (T, T) {
+    let ih = T::splat(1.0) / (at * at + d2).sqrt();
+    let hv = T::splat(0.5) * (T::splat(1.0) + at * ih);
+    let dhv = T::splat(0.5) * d2 * ih * ih * ih;
+    (mu_b + (mu_f - mu_b) * hv, (mu_f - mu_b) * dhv)
+}
+
+/// The arithmetic the friction formulas need, for one element (f64) or for [`LANES`]
+/// elements at once ([`V4`]); both run the same operations in the same order, so they
+/// round alike.
+trait Lane:
+    Copy
+    + std::ops::Add<Output = Self>
+    + std::ops::Sub<Output = Self>
+    + std::ops::Mul<Output = Self>
+    + std::ops::Div<Output = Self>
+    + std::ops::Neg<Output = Self>
+{
+    fn splat(v: f64) -> Self;
+    fn sqrt(self) -> Self;
+    /// Lane by lane, a where x == y, else b.
+    fn pick(x: Self, y: Self, a: Self, b: Self) -> Self;
+}
+
+impl Lane for f64 {
+    #[inline(always)]
+    fn splat(v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn pick(x: f64, y: f64, a: f64, b: f64) -> f64 {
+        if x == y {
+            a
+        } else {
+            b
+        }
+    }
+}
+
+/// Elements per lane group of the body sums.
+const LANES: usize = 2;
+
+/// [`LANES`] elements side by side, in one SSE2 register on x86-64 (every x86-64 has
+/// SSE2): the compiler does not vectorise the element loop by itself, since that would
+/// reorder its float sums. Each operation is IEEE, lane by lane, so the lanes round as
+/// f64 does.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug)]
+struct V4(std::arch::x86_64::__m128d);
+
+#[cfg(target_arch = "x86_64")]
+mod lanes {
+    use super::{Lane, V4};
+    use std::arch::x86_64::*;
+
+    // SAFETY (every unsafe block below): the intrinsics need only SSE2, which every
+    // x86-64 processor has; they read and write registers only.
+
+    macro_rules! v4_op {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl std::ops::$tr for V4 {
+                type Output = V4;
+                #[inline(always)]
+                fn $f(self, o: V4) -> V4 {
+                    V4(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    v4_op!(Add, add, _mm_add_pd);
+    v4_op!(Sub, sub, _mm_sub_pd);
+    v4_op!(Mul, mul, _mm_mul_pd);
+    v4_op!(Div, div, _mm_div_pd);
+
+    impl std::ops::Neg for V4 {
+        type Output = V4;
+        #[inline(always)]
+        fn neg(self) -> V4 {
+            // Flips the sign bit, as f64's negation does.
+            V4(unsafe { _mm_xor_pd(self.0, _mm_set1_pd(-0.0)) })
+        }
+    }
+
+    impl Lane for V4 {
+        #[inline(always)]
+        fn splat(v: f64) -> V4 {
+            V4(unsafe { _mm_set1_pd(v) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> V4 {
+            V4(unsafe { _mm_sqrt_pd(self.0) })
+        }
+        #[inline(always)]
+        fn pick(x: V4, y: V4, a: V4, b: V4) -> V4 {
+            V4(unsafe {
+                let m = _mm_cmpeq_pd(x.0, y.0);
+                _mm_or_pd(_mm_and_pd(m, a.0), _mm_andnot_pd(m, b.0))
+            })
+        }
+    }
+
+    impl V4 {
+        /// Lanes from values, first lane first.
+        #[inline(always)]
+        pub(super) fn new(a: [f64; 2]) -> V4 {
+            V4(unsafe { _mm_set_pd(a[1], a[0]) })
+        }
+
+        /// The lanes, first lane first.
+        #[inline(always)]
+        pub(super) fn lanes(self) -> [f64; 2] {
+            unsafe { [_mm_cvtsd_f64(self.0), _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0))] }
+        }
+
+        /// Sum of the lanes.
+        #[inline(always)]
+        pub(super) fn total(self) -> f64 {
+            unsafe { _mm_cvtsd_f64(self.0) + _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)) }
+        }
+    }
+}
+
+/// Elsewhere, plain element-wise arithmetic.
+#[cfg(not(target_arch = "x86_64"))]
+#[derive(Clone, Copy, Debug)]
+struct V4([f64; LANES]);
+
+#[cfg(not(target_arch = "x86_64"))]
+mod lanes {
+    use super::{Lane, LANES, V4};
+
+    macro_rules! v4_op {
+        ($tr:ident, $f:ident, $op:tt) => {
+            impl std::ops::$tr for V4 {
+                type Output = V4;
+                #[inline(always)]
+                fn $f(self, o: V4) -> V4 {
+                    V4(std::array::from_fn(|l| self.0[l] $op o.0[l]))
+                }
+            }
+        };
+    }
+    v4_op!(Add, add, +);
+    v4_op!(Sub, sub, -);
+    v4_op!(Mul, mul, *);
+    v4_op!(Div, div, /);
+
+    impl std::ops::Neg for V4 {
+        type Output = V4;
+        #[inline(always)]
+        fn neg(self) -> V4 {
+            V4(self.0.map(|v| -v))
+        }
+    }
+
+    impl Lane for V4 {
+        #[inline(always)]
+        fn splat(v: f64) -> V4 {
+            V4([v; LANES])
+        }
+        #[inline(always)]
+        fn sqrt(self) -> V4 {
+            V4(self.0.map(f64::sqrt))
+        }
+        #[inline(always)]
+        fn pick(x: V4, y: V4, a: V4, b: V4) -> V4 {
+            V4(std::array::from_fn(|l| if x.0[l] == y.0[l] { a.0[l] } else { b.0[l] }))
+        }
+    }
+
+    impl V4 {
+        #[inline(always)]
+        pub(super) fn new(a: [f64; LANES]) -> V4 {
+            V4(a)
+        }
+
+        #[inline(always)]
+        pub(super) fn lanes(self) -> [f64; LANES] {
+            self.0
+        }
+
+        #[inline(always)]
+        pub(super) fn total(self) -> f64 {
+            self.0[0] + self.0[1]
+        }
+    }
+}
+
+impl V4 {
+    /// Elements i..i + LANES of v, zero past its end.
+    #[inline(always)]
+    fn load(v: &[f64], i: usize) -> V4 {
+        match v.get(i..i + LANES) {
+            Some(w) => V4::new([w[0], w[1]]),
+            None => V4::new(std::array::from_fn(|l| v.get(i + l).copied().unwrap_or(0.0))),
+        }
+    }
+}
+
+/// The body sums of [`Balance`] without the factor ds: net force (x, y), torque, then the
+/// Jacobian row by row, with `law(a_t, a_n)` the local friction of [`local_friction`].
+/// Element i adds into lane i % LANES; a last, partial group is masked.
+#[inline(always)]
+fn body_sums(sh: &Shape, z: [f64; 3], law: impl Fn(V4, V4) -> [V4; 6]) -> [f64; 12] {
+    let n = sh.rx.len();
+    let mut acc = [V4::splat(0.0); 12];
+    let (z0, z1, z2) = (V4::splat(z[0]), V4::splat(z[1]), V4::splat(z[2]));
+    for base in (0..n).step_by(LANES) {
+        let (rx, ry) = (V4::load(&sh.rx, base), V4::load(&sh.ry, base));
+        // u = V + Ω r^⊥ + w, r^⊥ = (−ry, rx).
+        let ux = z0 - z2 * ry + V4::load(&sh.wx, base);
+        let uy = z1 + z2 * rx + V4::load(&sh.wy, base);
+        let (c, s) = (V4::load(&sh.ct, base), V4::load(&sh.st, base));
+        let at = ux * c + uy * s;
+        let an = -ux * s + uy * c;
+        let [ft, fnn, dft_dat, dft_dan, dfn_dat, dfn_dan] = law(at, an);
+        // Back to body-frame xy: f = ft·t + fn·n, t = (c, s), n = (−s, c).
+        let fx = ft * c - fnn * s;
+        let fy = ft * s + fnn * c;
+        // ∂f/∂u = [t n] D [t n]^T.
+        let m00 = c * (dft_dat * c - dft_dan * s) - s * (dfn_dat * c - dfn_dan * s);
+        let m01 = c * (dft_dat * s + dft_dan * c) - s * (dfn_dat * s + dfn_dan * c);
+        let m10 = s * (dft_dat * c - dft_dan * s) + c * (dfn_dat * c - dfn_dan * s);
+        let m11 = s * (dft_dat * s + dft_dan * c) + c * (dfn_dat * s + dfn_dan * c);
+        // ∂u/∂Ω = r^⊥.
+        let dfx_dom = m00 * -ry + m01 * rx;
+        let dfy_dom = m10 * -ry + m11 * rx;
+        let mut terms = [
+            fx,
+            fy,
+            rx * fy - ry * fx,
+            m00,
+            m01,
+            dfx_dom,
+            m10,
+            m11,
+            dfy_dom,
+            rx * m10 - ry * m00,
+            rx * m11 - ry * m01,
+            rx * dfy_dom - ry * dfx_dom,
+        ];
+        if base + LANES > n {
+            // Lanes past the body's end.
+            let mask = V4::new(std::array::from_fn(|l| if base + l < n { 1.0 } else { 0.0 }));
+            terms = terms.map(|t| t * mask);
+        }
+        for k in 0..12 {
+            acc[k] = acc[k] + terms[k];
+        }
+    }
+    acc.map(V4::total)
+}
+
+/// R(θ)·v.
 fn rot(c: f64, s: f64, v: [f64; 2]) -> [f64; 2] {
     [c * v[0] - s * v[1], s * v[0] + c * v[1]]
 }
@@ -505,17 +820,24 @@ impl<C: Curvature> Serpentine<C> {
         }
         mean /= n as f64;
         meand /= n as f64;
+        // Angles about the mean, and their sines and cosines LANES at a time.
+        for i in 0..n {
+            sh.th[i] -= mean;
+            sh.wx[i] -= meand;
+        }
+        for base in (0..n).step_by(LANES) {
+            let (s, c) = sin_cos(V4::load(&sh.th, base));
+            let (s, c) = (s.lanes(), c.lanes());
+            let k = LANES.min(n - base);
+            sh.st[base..base + k].copy_from_slice(&s[..k]);
+            sh.ct[base..base + k].copy_from_slice(&c[..k]);
+        }
         // Positions and shape velocities: midpoint-rule antiderivatives, then mean zero.
         let (mut px, mut py, mut qx, mut qy) = (0.0, 0.0, 0.0, 0.0);
         let (mut mx, mut my, mut mwx, mut mwy) = (0.0, 0.0, 0.0, 0.0);
         let (mut prev_c, mut prev_s, mut prev_gx, mut prev_gy) = (0.0, 0.0, 0.0, 0.0);
         for i in 0..n {
-            let th = sh.th[i] - mean;
-            let thd = sh.wx[i] - meand;
-            let (s, c) = th.sin_cos();
-            sh.th[i] = th;
-            sh.ct[i] = c;
-            sh.st[i] = s;
+            let (c, s, thd) = (sh.ct[i], sh.st[i], sh.wx[i]);
             // θ_t · X_s^⊥ with X_s^⊥ = (−sin θ, cos θ).
             let (gx, gy) = (-thd * s, thd * c);
             if i > 0 {
@@ -556,62 +878,29 @@ impl<C: Curvature> Serpentine<C> {
     /// (vx, vy) and rotation rate om, with the analytic Jacobian.
     fn balance(&self, z: [f64; 3]) -> Balance {
         let p = &self.params;
-        let sh = &self.shape;
-        let ds = self.ds();
-        let d2 = self.delta * self.delta;
-        let d2_law = match p.law {
-            FrictionLaw::Hu => d2,
-            FrictionLaw::MaxDissipation => d2 * p.mu_f.min(p.mu_b).min(p.mu_t).powi(2),
+        let d2 = V4::splat(self.delta * self.delta);
+        let (g, zero) = (V4::splat(p.gravity), V4::splat(0.0));
+        let (mu_f, mu_b, mu_t) = (V4::splat(p.mu_f), V4::splat(p.mu_b), V4::splat(p.mu_t));
+        // One loop per (law, symmetry) pair, so that no branch is left in the element loop.
+        let sums = match (p.law, p.mu_f == p.mu_b) {
+            (FrictionLaw::Hu, true) => {
+                body_sums(&self.shape, z, |at, an| local_friction(FrictionLaw::Hu, g, mu_f, zero, mu_t, at, an, d2))
+            }
+            (FrictionLaw::Hu, false) => body_sums(&self.shape, z, |at, an| {
+                let (mu_l, dmu_l) = heaviside_mu(mu_f, mu_b, at, d2);
+                local_friction(FrictionLaw::Hu, g, mu_l, dmu_l, mu_t, at, an, d2)
+            }),
+            (FrictionLaw::MaxDissipation, sym) => {
+                let d2_law = d2 * V4::splat(p.mu_f.min(p.mu_b).min(p.mu_t).powi(2));
+                body_sums(&self.shape, z, |at, an| {
+                    let (mu_l, dmu_l) = if sym { (mu_f, zero) } else { heaviside_mu(mu_f, mu_b, at, d2) };
+                    local_friction(FrictionLaw::MaxDissipation, g, mu_l, dmu_l, mu_t, at, an, d2_law)
+                })
+            }
         };
-        let g = p.gravity;
-        let mut f = [0.0; 3];
-        let mut jac = [[0.0; 3]; 3];
-        let symmetric = p.mu_f == p.mu_b;
-        for i in 0..self.elements {
-            let (rx, ry) = (sh.rx[i], sh.ry[i]);
-            // u = V + Ω r^⊥ + w, r^⊥ = (−ry, rx).
-            let ux = z[0] - z[2] * ry + sh.wx[i];
-            let uy = z[1] + z[2] * rx + sh.wy[i];
-            let (c, s) = (sh.ct[i], sh.st[i]);
-            let at = ux * c + uy * s;
-            let an = -ux * s + uy * c;
-            // Smoothed Heaviside of eq 4.7: μ_l = μ_b + (μ_f − μ_b)·H(a_t).
-            let (mu_l, dmu_l) = if symmetric {
-                (p.mu_f, 0.0)
-            } else {
-                let ih = 1.0 / (at * at + d2).sqrt();
-                let hv = 0.5 * (1.0 + at * ih);
-                let dhv = 0.5 * d2 * ih * ih * ih;
-                (p.mu_b + (p.mu_f - p.mu_b) * hv, (p.mu_f - p.mu_b) * dhv)
-            };
-            let [ft, fnn, dft_dat, dft_dan, dfn_dat, dfn_dan] =
-                local_friction(p.law, g, mu_l, dmu_l, p.mu_t, at, an, d2_law);
-            // Back to body-frame xy: f = ft·t + fn·n, t = (c, s), n = (−s, c).
-            let fx = ft * c - fnn * s;
-            let fy = ft * s + fnn * c;
-            // ∂f/∂u = [t n] D [t n]^T.
-            let m00 = c * (dft_dat * c - dft_dan * s) - s * (dfn_dat * c - dfn_dan * s);
-            let m01 = c * (dft_dat * s + dft_dan * c) - s * (dfn_dat * s + dfn_dan * c);
-            let m10 = s * (dft_dat * c - dft_dan * s) + c * (dfn_dat * c - dfn_dan * s);
-            let m11 = s * (dft_dat * s + dft_dan * c) + c * (dfn_dat * s + dfn_dan * c);
-            // ∂u/∂Ω = r^⊥.
-            let (px, py) = (-ry, rx);
-            let dfx_dom = m00 * px + m01 * py;
-            let dfy_dom = m10 * px + m11 * py;
-            f[0] += ds * fx;
-            f[1] += ds * fy;
-            f[2] += ds * (rx * fy - ry * fx);
-            jac[0][0] += ds * m00;
-            jac[0][1] += ds * m01;
-            jac[0][2] += ds * dfx_dom;
-            jac[1][0] += ds * m10;
-            jac[1][1] += ds * m11;
-            jac[1][2] += ds * dfy_dom;
-            jac[2][0] += ds * (rx * m10 - ry * m00);
-            jac[2][1] += ds * (rx * m11 - ry * m01);
-            jac[2][2] += ds * (rx * dfy_dom - ry * dfx_dom);
-        }
-        Balance { f, jac }
+        let ds = self.ds();
+        let s = sums.map(|v| ds * v);
+        Balance { f: [s[0], s[1], s[2]], jac: [[s[3], s[4], s[5]], [s[6], s[7], s[8]], [s[9], s[10], s[11]]] }
     }
 
     /// Solves R(z) = inertia terms − friction = 0 for z = (Vbx, Vby, Ω) by damped Newton.
@@ -1254,6 +1543,27 @@ mod tests {
         assert!((bessel_j0(1.0) - 0.765_197_686_6).abs() < 1e-9);
         assert!((bessel_j0(2.0) - 0.223_890_779_1).abs() < 1e-9);
         assert!(bessel_j0(2.404_825_557_7).abs() < 1e-9);
+    }
+
+    #[test]
+    fn sin_cos_matches_the_library() {
+        // Across many quadrants, including their edges and both signs.
+        let mut worst: f64 = 0.0;
+        for i in -200_000..=200_000 {
+            let x = i as f64 * 1.3e-4 + if i % 7 == 0 { 1e-9 } else { 0.0 };
+            let (s, c) = sin_cos(x);
+            let (se, ce) = x.sin_cos();
+            worst = worst.max((s - se).abs()).max((c - ce).abs());
+            // The lanes round as f64 does, bit for bit.
+            let (vs, vc) = sin_cos(V4::splat(x));
+            assert_eq!((vs.lanes()[1].to_bits(), vc.lanes()[1].to_bits()), (s.to_bits(), c.to_bits()), "{x}");
+        }
+        for &x in &[0.0, -0.0, std::f64::consts::FRAC_PI_4, std::f64::consts::PI, 1e3, -1e5] {
+            let (s, c) = sin_cos(x);
+            let (se, ce) = f64::sin_cos(x);
+            worst = worst.max((s - se).abs()).max((c - ce).abs());
+        }
+        assert!(worst <= 4.5e-16, "{worst:e}");
     }
 
     #[test]
