@@ -498,161 +498,231 @@ impl Lane for f64 {
 }
 
 /// Elements per lane group of the body sums.
-const LANES: usize = 2;
+const LANES: usize = 4;
 
-/// [`LANES`] elements side by side, in one SSE2 register on x86-64 (every x86-64 has
-/// SSE2): the compiler does not vectorise the element loop by itself, since that would
-/// reorder its float sums. Each operation is IEEE, lane by lane, so the lanes round as
-/// f64 does.
-#[cfg(target_arch = "x86_64")]
-#[derive(Clone, Copy, Debug)]
-struct V4(std::arch::x86_64::__m128d);
+/// [`LANES`] elements side by side. Every implementation does the same IEEE operation
+/// on each lane, so all of them give the same bits: the target decides only the speed.
+/// (The compiler does not vectorise the element loop by itself, since that would
+/// reorder its float sums.)
+trait Vector: Lane {
+    /// Lanes from values, first lane first.
+    fn new(a: [f64; LANES]) -> Self;
+    /// The lanes, first lane first.
+    fn lanes(self) -> [f64; LANES];
 
-#[cfg(target_arch = "x86_64")]
-mod lanes {
-    use super::{Lane, V4};
-    use std::arch::x86_64::*;
-
-    // SAFETY (every unsafe block below): the intrinsics need only SSE2, which every
-    // x86-64 processor has; they read and write registers only.
-
-    macro_rules! v4_op {
-        ($tr:ident, $f:ident, $intr:ident) => {
-            impl std::ops::$tr for V4 {
-                type Output = V4;
-                #[inline(always)]
-                fn $f(self, o: V4) -> V4 {
-                    V4(unsafe { $intr(self.0, o.0) })
-                }
-            }
-        };
-    }
-    v4_op!(Add, add, _mm_add_pd);
-    v4_op!(Sub, sub, _mm_sub_pd);
-    v4_op!(Mul, mul, _mm_mul_pd);
-    v4_op!(Div, div, _mm_div_pd);
-
-    impl std::ops::Neg for V4 {
-        type Output = V4;
-        #[inline(always)]
-        fn neg(self) -> V4 {
-            // Flips the sign bit, as f64's negation does.
-            V4(unsafe { _mm_xor_pd(self.0, _mm_set1_pd(-0.0)) })
-        }
-    }
-
-    impl Lane for V4 {
-        #[inline(always)]
-        fn splat(v: f64) -> V4 {
-            V4(unsafe { _mm_set1_pd(v) })
-        }
-        #[inline(always)]
-        fn sqrt(self) -> V4 {
-            V4(unsafe { _mm_sqrt_pd(self.0) })
-        }
-        #[inline(always)]
-        fn pick(x: V4, y: V4, a: V4, b: V4) -> V4 {
-            V4(unsafe {
-                let m = _mm_cmpeq_pd(x.0, y.0);
-                _mm_or_pd(_mm_and_pd(m, a.0), _mm_andnot_pd(m, b.0))
-            })
-        }
-    }
-
-    impl V4 {
-        /// Lanes from values, first lane first.
-        #[inline(always)]
-        pub(super) fn new(a: [f64; 2]) -> V4 {
-            V4(unsafe { _mm_set_pd(a[1], a[0]) })
-        }
-
-        /// The lanes, first lane first.
-        #[inline(always)]
-        pub(super) fn lanes(self) -> [f64; 2] {
-            unsafe { [_mm_cvtsd_f64(self.0), _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0))] }
-        }
-
-        /// Sum of the lanes.
-        #[inline(always)]
-        pub(super) fn total(self) -> f64 {
-            unsafe { _mm_cvtsd_f64(self.0) + _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)) }
-        }
-    }
-}
-
-/// Elsewhere, plain element-wise arithmetic.
-#[cfg(not(target_arch = "x86_64"))]
-#[derive(Clone, Copy, Debug)]
-struct V4([f64; LANES]);
-
-#[cfg(not(target_arch = "x86_64"))]
-mod lanes {
-    use super::{Lane, LANES, V4};
-
-    macro_rules! v4_op {
-        ($tr:ident, $f:ident, $op:tt) => {
-            impl std::ops::$tr for V4 {
-                type Output = V4;
-                #[inline(always)]
-                fn $f(self, o: V4) -> V4 {
-                    V4(std::array::from_fn(|l| self.0[l] $op o.0[l]))
-                }
-            }
-        };
-    }
-    v4_op!(Add, add, +);
-    v4_op!(Sub, sub, -);
-    v4_op!(Mul, mul, *);
-    v4_op!(Div, div, /);
-
-    impl std::ops::Neg for V4 {
-        type Output = V4;
-        #[inline(always)]
-        fn neg(self) -> V4 {
-            V4(self.0.map(|v| -v))
-        }
-    }
-
-    impl Lane for V4 {
-        #[inline(always)]
-        fn splat(v: f64) -> V4 {
-            V4([v; LANES])
-        }
-        #[inline(always)]
-        fn sqrt(self) -> V4 {
-            V4(self.0.map(f64::sqrt))
-        }
-        #[inline(always)]
-        fn pick(x: V4, y: V4, a: V4, b: V4) -> V4 {
-            V4(std::array::from_fn(|l| if x.0[l] == y.0[l] { a.0[l] } else { b.0[l] }))
-        }
-    }
-
-    impl V4 {
-        #[inline(always)]
-        pub(super) fn new(a: [f64; LANES]) -> V4 {
-            V4(a)
-        }
-
-        #[inline(always)]
-        pub(super) fn lanes(self) -> [f64; LANES] {
-            self.0
-        }
-
-        #[inline(always)]
-        pub(super) fn total(self) -> f64 {
-            self.0[0] + self.0[1]
-        }
-    }
-}
-
-impl V4 {
     /// Elements i..i + LANES of v, zero past its end.
     #[inline(always)]
-    fn load(v: &[f64], i: usize) -> V4 {
-        match v.get(i..i + LANES) {
-            Some(w) => V4::new([w[0], w[1]]),
-            None => V4::new(std::array::from_fn(|l| v.get(i + l).copied().unwrap_or(0.0))),
+    fn load(v: &[f64], i: usize) -> Self {
+        Self::new(std::array::from_fn(|l| v.get(i + l).copied().unwrap_or(0.0)))
+    }
+
+    /// Sum of the lanes, in a fixed order.
+    #[inline(always)]
+    fn total(self) -> f64 {
+        let a = self.lanes();
+        (a[0] + a[1]) + (a[2] + a[3])
+    }
+}
+
+/// Plain element-wise arithmetic, for targets without the vector types below.
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+#[derive(Clone, Copy, Debug)]
+struct Plain([f64; LANES]);
+
+macro_rules! plain_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl std::ops::$tr for Plain {
+            type Output = Plain;
+            #[inline(always)]
+            fn $f(self, o: Plain) -> Plain {
+                Plain(std::array::from_fn(|l| self.0[l] $op o.0[l]))
+            }
+        }
+    };
+}
+plain_op!(Add, add, +);
+plain_op!(Sub, sub, -);
+plain_op!(Mul, mul, *);
+plain_op!(Div, div, /);
+
+impl std::ops::Neg for Plain {
+    type Output = Plain;
+    #[inline(always)]
+    fn neg(self) -> Plain {
+        Plain(self.0.map(|v| -v))
+    }
+}
+
+impl Lane for Plain {
+    #[inline(always)]
+    fn splat(v: f64) -> Plain {
+        Plain([v; LANES])
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Plain {
+        Plain(self.0.map(f64::sqrt))
+    }
+    #[inline(always)]
+    fn pick(x: Plain, y: Plain, a: Plain, b: Plain) -> Plain {
+        Plain(std::array::from_fn(|l| if x.0[l] == y.0[l] { a.0[l] } else { b.0[l] }))
+    }
+}
+
+impl Vector for Plain {
+    #[inline(always)]
+    fn new(a: [f64; LANES]) -> Plain {
+        Plain(a)
+    }
+    #[inline(always)]
+    fn lanes(self) -> [f64; LANES] {
+        self.0
+    }
+}
+
+/// The lanes on this target without run-time detection.
+#[cfg(not(target_arch = "x86_64"))]
+type V4 = Plain;
+#[cfg(target_arch = "x86_64")]
+type V4 = x86::Sse;
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    //! Two SSE2 registers (every x86-64 has SSE2), and one AVX register where the
+    //! processor has AVX (the caller checks, see `Serpentine::balance`).
+    //!
+    //! SAFETY, for every unsafe block here: SSE2 is part of x86-64; the AVX intrinsics
+    //! run only inside functions compiled for AVX, which are called only after
+    //! `is_x86_feature_detected!("avx")`; loads read in-bounds slices, and the
+    //! transmutes are between types of the same size with no invalid bit patterns.
+    use super::{Lane, Vector, LANES};
+    use std::arch::x86_64::*;
+
+    #[derive(Clone, Copy, Debug)]
+    pub(super) struct Sse([__m128d; 2]);
+
+    macro_rules! sse_op {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl std::ops::$tr for Sse {
+                type Output = Sse;
+                #[inline(always)]
+                fn $f(self, o: Sse) -> Sse {
+                    unsafe { Sse([$intr(self.0[0], o.0[0]), $intr(self.0[1], o.0[1])]) }
+                }
+            }
+        };
+    }
+    sse_op!(Add, add, _mm_add_pd);
+    sse_op!(Sub, sub, _mm_sub_pd);
+    sse_op!(Mul, mul, _mm_mul_pd);
+    sse_op!(Div, div, _mm_div_pd);
+
+    impl std::ops::Neg for Sse {
+        type Output = Sse;
+        #[inline(always)]
+        fn neg(self) -> Sse {
+            // Flips the sign bit, as f64's negation does.
+            unsafe {
+                let m = _mm_set1_pd(-0.0);
+                Sse([_mm_xor_pd(self.0[0], m), _mm_xor_pd(self.0[1], m)])
+            }
+        }
+    }
+
+    impl Lane for Sse {
+        #[inline(always)]
+        fn splat(v: f64) -> Sse {
+            unsafe { Sse([_mm_set1_pd(v); 2]) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Sse {
+            unsafe { Sse([_mm_sqrt_pd(self.0[0]), _mm_sqrt_pd(self.0[1])]) }
+        }
+        #[inline(always)]
+        fn pick(x: Sse, y: Sse, a: Sse, b: Sse) -> Sse {
+            let one = |k: usize| unsafe {
+                let m = _mm_cmpeq_pd(x.0[k], y.0[k]);
+                _mm_or_pd(_mm_and_pd(m, a.0[k]), _mm_andnot_pd(m, b.0[k]))
+            };
+            Sse([one(0), one(1)])
+        }
+    }
+
+    impl Vector for Sse {
+        #[inline(always)]
+        fn new(a: [f64; LANES]) -> Sse {
+            unsafe { Sse([_mm_set_pd(a[1], a[0]), _mm_set_pd(a[3], a[2])]) }
+        }
+        #[inline(always)]
+        fn lanes(self) -> [f64; LANES] {
+            unsafe { std::mem::transmute::<[__m128d; 2], [f64; LANES]>(self.0) }
+        }
+        #[inline(always)]
+        fn load(v: &[f64], i: usize) -> Sse {
+            match v.get(i..i + LANES) {
+                Some(w) => unsafe { Sse([_mm_loadu_pd(w.as_ptr()), _mm_loadu_pd(w.as_ptr().add(2))]) },
+                None => Sse::new(std::array::from_fn(|l| v.get(i + l).copied().unwrap_or(0.0))),
+            }
+        }
+    }
+
+    #[derive(Clone, Copy, Debug)]
+    pub(super) struct Avx(__m256d);
+
+    macro_rules! avx_op {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl std::ops::$tr for Avx {
+                type Output = Avx;
+                #[inline(always)]
+                fn $f(self, o: Avx) -> Avx {
+                    unsafe { Avx($intr(self.0, o.0)) }
+                }
+            }
+        };
+    }
+    avx_op!(Add, add, _mm256_add_pd);
+    avx_op!(Sub, sub, _mm256_sub_pd);
+    avx_op!(Mul, mul, _mm256_mul_pd);
+    avx_op!(Div, div, _mm256_div_pd);
+
+    impl std::ops::Neg for Avx {
+        type Output = Avx;
+        #[inline(always)]
+        fn neg(self) -> Avx {
+            unsafe { Avx(_mm256_xor_pd(self.0, _mm256_set1_pd(-0.0))) }
+        }
+    }
+
+    impl Lane for Avx {
+        #[inline(always)]
+        fn splat(v: f64) -> Avx {
+            unsafe { Avx(_mm256_set1_pd(v)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Avx {
+            unsafe { Avx(_mm256_sqrt_pd(self.0)) }
+        }
+        #[inline(always)]
+        fn pick(x: Avx, y: Avx, a: Avx, b: Avx) -> Avx {
+            // Ordered, quiet equality: SSE2's cmpeq.
+            unsafe { Avx(_mm256_blendv_pd(b.0, a.0, _mm256_cmp_pd::<_CMP_EQ_OQ>(x.0, y.0))) }
+        }
+    }
+
+    impl Vector for Avx {
+        #[inline(always)]
+        fn new(a: [f64; LANES]) -> Avx {
+            unsafe { Avx(_mm256_set_pd(a[3], a[2], a[1], a[0])) }
+        }
+        #[inline(always)]
+        fn lanes(self) -> [f64; LANES] {
+            unsafe { std::mem::transmute::<__m256d, [f64; LANES]>(self.0) }
+        }
+        #[inline(always)]
+        fn load(v: &[f64], i: usize) -> Avx {
+            match v.get(i..i + LANES) {
+                Some(w) => unsafe { Avx(_mm256_loadu_pd(w.as_ptr())) },
+                None => Avx::new(std::array::from_fn(|l| v.get(i + l).copied().unwrap_or(0.0))),
+            }
         }
     }
 }
@@ -661,16 +731,16 @@ impl V4 {
 /// Jacobian row by row, with `law(a_t, a_n)` the local friction of [`local_friction`].
 /// Element i adds into lane i % LANES; a last, partial group is masked.
 #[inline(always)]
-fn body_sums(sh: &Shape, z: [f64; 3], law: impl Fn(V4, V4) -> [V4; 6]) -> [f64; 12] {
+fn body_sums<V: Vector>(sh: &Shape, z: [f64; 3], law: impl Fn(V, V) -> [V; 6]) -> [f64; 12] {
     let n = sh.rx.len();
-    let mut acc = [V4::splat(0.0); 12];
-    let (z0, z1, z2) = (V4::splat(z[0]), V4::splat(z[1]), V4::splat(z[2]));
+    let mut acc = [V::splat(0.0); 12];
+    let (z0, z1, z2) = (V::splat(z[0]), V::splat(z[1]), V::splat(z[2]));
     for base in (0..n).step_by(LANES) {
-        let (rx, ry) = (V4::load(&sh.rx, base), V4::load(&sh.ry, base));
+        let (rx, ry) = (V::load(&sh.rx, base), V::load(&sh.ry, base));
         // u = V + Ω r^⊥ + w, r^⊥ = (−ry, rx).
-        let ux = z0 - z2 * ry + V4::load(&sh.wx, base);
-        let uy = z1 + z2 * rx + V4::load(&sh.wy, base);
-        let (c, s) = (V4::load(&sh.ct, base), V4::load(&sh.st, base));
+        let ux = z0 - z2 * ry + V::load(&sh.wx, base);
+        let uy = z1 + z2 * rx + V::load(&sh.wy, base);
+        let (c, s) = (V::load(&sh.ct, base), V::load(&sh.st, base));
         let at = ux * c + uy * s;
         let an = -ux * s + uy * c;
         let [ft, fnn, dft_dat, dft_dan, dfn_dat, dfn_dan] = law(at, an);
@@ -701,14 +771,14 @@ fn body_sums(sh: &Shape, z: [f64; 3], law: impl Fn(V4, V4) -> [V4; 6]) -> [f64; 
         ];
         if base + LANES > n {
             // Lanes past the body's end.
-            let mask = V4::new(std::array::from_fn(|l| if base + l < n { 1.0 } else { 0.0 }));
+            let mask = V::new(std::array::from_fn(|l| if base + l < n { 1.0 } else { 0.0 }));
             terms = terms.map(|t| t * mask);
         }
         for k in 0..12 {
             acc[k] = acc[k] + terms[k];
         }
     }
-    acc.map(V4::total)
+    acc.map(V::total)
 }
 
 /// R(θ)·v.
@@ -875,12 +945,30 @@ impl<C: Curvature> Serpentine<C> {
     }
 
     /// Net friction force and torque (per unit line density) for body-frame COM velocity
-    /// (vx, vy) and rotation rate om, with the analytic Jacobian.
+    /// (vx, vy) and rotation rate om, with the analytic Jacobian. The same bits on every
+    /// x86-64, with or without AVX (see [`Vector`]).
     fn balance(&self, z: [f64; 3]) -> Balance {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor has AVX, checked just above.
+            return unsafe { self.balance_avx(z) };
+        }
+        self.balance_in::<V4>(z)
+    }
+
+    /// [`Self::balance`] compiled for AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    unsafe fn balance_avx(&self, z: [f64; 3]) -> Balance {
+        self.balance_in::<x86::Avx>(z)
+    }
+
+    #[inline(always)]
+    fn balance_in<V: Vector>(&self, z: [f64; 3]) -> Balance {
         let p = &self.params;
-        let d2 = V4::splat(self.delta * self.delta);
-        let (g, zero) = (V4::splat(p.gravity), V4::splat(0.0));
-        let (mu_f, mu_b, mu_t) = (V4::splat(p.mu_f), V4::splat(p.mu_b), V4::splat(p.mu_t));
+        let d2 = V::splat(self.delta * self.delta);
+        let (g, zero) = (V::splat(p.gravity), V::splat(0.0));
+        let (mu_f, mu_b, mu_t) = (V::splat(p.mu_f), V::splat(p.mu_b), V::splat(p.mu_t));
         // One loop per (law, symmetry) pair, so that no branch is left in the element loop.
         let sums = match (p.law, p.mu_f == p.mu_b) {
             (FrictionLaw::Hu, true) => {
@@ -891,7 +979,7 @@ impl<C: Curvature> Serpentine<C> {
                 local_friction(FrictionLaw::Hu, g, mu_l, dmu_l, mu_t, at, an, d2)
             }),
             (FrictionLaw::MaxDissipation, sym) => {
-                let d2_law = d2 * V4::splat(p.mu_f.min(p.mu_b).min(p.mu_t).powi(2));
+                let d2_law = d2 * V::splat(p.mu_f.min(p.mu_b).min(p.mu_t).powi(2));
                 body_sums(&self.shape, z, |at, an| {
                     let (mu_l, dmu_l) = if sym { (mu_f, zero) } else { heaviside_mu(mu_f, mu_b, at, d2) };
                     local_friction(FrictionLaw::MaxDissipation, g, mu_l, dmu_l, mu_t, at, an, d2_law)
@@ -1472,6 +1560,27 @@ mod tests {
     }
 
     #[test]
+    fn the_vector_implementations_give_the_same_bits() {
+        // Every law and symmetry, 45 elements so that the last group is partial.
+        for law in [FrictionLaw::Hu, FrictionLaw::MaxDissipation] {
+            for mu in [(1.0, 1.5, 2.0), (1.0, 1.0, 1.5)] {
+                let p = Params { law, ..params(mu, Inertia::QuasiStatic) };
+                let mut sim = Serpentine::new(p, CurvatureWave::new(6.0, 1.3, 1.0, 1.0, 45), 45);
+                sim.update_shape(0.17);
+                let z = [0.07, -0.03, 0.2];
+                let bits = |b: Balance| [b.f, b.jac[0], b.jac[1], b.jac[2]].map(|r| r.map(f64::to_bits));
+                let want = bits(sim.balance_in::<Plain>(z));
+                assert_eq!(bits(sim.balance_in::<V4>(z)), want, "{law:?} {mu:?}");
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx") {
+                    // SAFETY: the processor has AVX.
+                    assert_eq!(bits(unsafe { sim.balance_avx(z) }), want, "{law:?} {mu:?} (AVX)");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn the_two_laws_agree_along_the_axes_and_differ_between() {
         // Pure sliding along t̂ or n̂ meets μ_l or μ_t under both laws; at 45° the law of
         // maximum dissipation turns the force further towards the high-friction axis.
@@ -1556,7 +1665,7 @@ mod tests {
             worst = worst.max((s - se).abs()).max((c - ce).abs());
             // The lanes round as f64 does, bit for bit.
             let (vs, vc) = sin_cos(V4::splat(x));
-            assert_eq!((vs.lanes()[1].to_bits(), vc.lanes()[1].to_bits()), (s.to_bits(), c.to_bits()), "{x}");
+            assert_eq!((vs.lanes()[3].to_bits(), vc.lanes()[3].to_bits()), (s.to_bits(), c.to_bits()), "{x}");
         }
         for &x in &[0.0, -0.0, std::f64::consts::FRAC_PI_4, std::f64::consts::PI, 1e3, -1e5] {
             let (s, c) = sin_cos(x);
