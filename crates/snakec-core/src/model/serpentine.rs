@@ -452,6 +452,36 @@ fn sin_cos<T: Lane>(x: T) -> (T, T) {
     (s * sign_s, c * sign_c)
 }
 
+/// st[i], ct[i] = sin th[i], cos th[i], [`LANES`] at a time ([`sin_cos`]); in AVX
+/// registers where the processor has AVX, with the same bits.
+fn sines_and_cosines(th: &[f64], st: &mut [f64], ct: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the processor has AVX, checked just above.
+        return unsafe { sines_and_cosines_avx(th, st, ct) };
+    }
+    sines_and_cosines_in::<V4>(th, st, ct)
+}
+
+/// [`sines_and_cosines`] compiled for AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn sines_and_cosines_avx(th: &[f64], st: &mut [f64], ct: &mut [f64]) {
+    sines_and_cosines_in::<x86::Avx>(th, st, ct)
+}
+
+#[inline(always)]
+fn sines_and_cosines_in<V: Vector>(th: &[f64], st: &mut [f64], ct: &mut [f64]) {
+    let n = th.len();
+    for base in (0..n).step_by(LANES) {
+        let (s, c) = sin_cos(V::load(th, base));
+        let (s, c) = (s.lanes(), c.lanes());
+        let k = LANES.min(n - base);
+        st[base..base + k].copy_from_slice(&s[..k]);
+        ct[base..base + k].copy_from_slice(&c[..k]);
+    }
+}
+
 /// The smoothed Heaviside of eq 4.7: μ_l = μ_b + (μ_f − μ_b)·H(a_t), and dμ_l/da_t.
 #[inline(always)]
 fn heaviside_mu<T: Lane>(mu_f: T, mu_b: T, at: T, d2: T) -> (T, T) {
@@ -772,7 +802,9 @@ fn body_sums<V: Vector>(sh: &Shape, z: [f64; 3], law: impl Fn(V, V) -> [V; 6]) -
         if base + LANES > n {
             // Lanes past the body's end.
             let mask = V::new(std::array::from_fn(|l| if base + l < n { 1.0 } else { 0.0 }));
-            terms = terms.map(|t| t * mask);
+            for t in terms.iter_mut() {
+                *t = *t * mask;
+            }
         }
         for k in 0..12 {
             acc[k] = acc[k] + terms[k];
@@ -895,13 +927,7 @@ impl<C: Curvature> Serpentine<C> {
             sh.th[i] -= mean;
             sh.wx[i] -= meand;
         }
-        for base in (0..n).step_by(LANES) {
-            let (s, c) = sin_cos(V4::load(&sh.th, base));
-            let (s, c) = (s.lanes(), c.lanes());
-            let k = LANES.min(n - base);
-            sh.st[base..base + k].copy_from_slice(&s[..k]);
-            sh.ct[base..base + k].copy_from_slice(&c[..k]);
-        }
+        sines_and_cosines(&sh.th, &mut sh.st, &mut sh.ct);
         // Positions and shape velocities: midpoint-rule antiderivatives, then mean zero.
         let (mut px, mut py, mut qx, mut qy) = (0.0, 0.0, 0.0, 0.0);
         let (mut mx, mut my, mut mwx, mut mwy) = (0.0, 0.0, 0.0, 0.0);
@@ -1578,6 +1604,20 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn the_shape_sines_have_the_same_bits_everywhere() {
+        let th: Vec<f64> = (0..45).map(|i| (i as f64 - 20.0) * 0.37).collect();
+        type Fill<'a> = &'a dyn Fn(&[f64], &mut [f64], &mut [f64]);
+        let run = |f: Fill| {
+            let (mut s, mut c) = (vec![0.0; 45], vec![0.0; 45]);
+            f(&th, &mut s, &mut c);
+            (s.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), c.iter().map(|v| v.to_bits()).collect::<Vec<_>>())
+        };
+        let want = run(&|t, s, c| sines_and_cosines_in::<Plain>(t, s, c));
+        assert_eq!(run(&|t, s, c| sines_and_cosines_in::<V4>(t, s, c)), want);
+        assert_eq!(run(&|t, s, c| sines_and_cosines(t, s, c)), want);
     }
 
     #[test]
