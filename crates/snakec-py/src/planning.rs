@@ -16,6 +16,8 @@ use snakec_core::model::evaluation::{self, Controller, Episode, RandomPolicy, Sc
 use snakec_core::model::mpc::{self, CandidateKind, Candidates, Mpc, MpcSettings};
 use snakec_core::model::navigation::{Action, Mismatch, NavEnv, NavSettings};
 use snakec_core::model::Instance;
+use snakec_rl::policy::Policy;
+use snakec_rl::store::Store;
 use std::sync::atomic::Ordering;
 
 /// The planner's keywords, as the Python side passes them (a dict).
@@ -148,6 +150,8 @@ fn path_columns<'py>(py: Python<'py>, out: &NavOut, cols: &Bound<'py, PyDict>) -
 enum Kind {
     Mpc,
     Random,
+    /// A trained policy (`snakec train`'s policy.safetensors).
+    Policy,
 }
 
 /// One controller's episodes, in (seed, target) order.
@@ -179,6 +183,7 @@ pub fn evaluate<'py>(
     seeds: Vec<u64>,
     mismatch: Vec<(String, f64)>,
     planner: Planner,
+    policy: Option<Vec<u8>>,
 ) -> PyResult<(Diags, Option<EvalData<'py>>)> {
     type Out = (Diags, Option<(Vec<Evaluated>, String, Vec<[f64; 2]>)>);
     let r = interruptible(py, |cancel| -> Result<Out, Stop> {
@@ -191,7 +196,8 @@ pub fn evaluate<'py>(
             .map(|c| match c.as_str() {
                 "mpc" => Ok(Kind::Mpc),
                 "random" => Ok(Kind::Random),
-                _ => Err(format!("controllers: {c:?} is not 'mpc' or 'random'")),
+                "policy" => Ok(Kind::Policy),
+                _ => Err(format!("controllers: {c:?} is not 'mpc', 'random' or 'policy'")),
             })
             .collect::<Result<Vec<_>, _>>()?;
         let settings = planner.settings()?;
@@ -205,12 +211,18 @@ pub fn evaluate<'py>(
         let mut mpc =
             if kinds.iter().any(|k| matches!(k, Kind::Mpc)) { Some(Mpc::new(&inst, settings, &task)?) } else { None };
         let mut random = RandomPolicy::new();
+        let mut learned = match (&policy, kinds.iter().any(|k| matches!(k, Kind::Policy))) {
+            (Some(bytes), true) => Some(Store::from_bytes(bytes).and_then(|s| Policy::from_store(&s))?),
+            (None, true) => return Err(Stop::Error("the 'policy' controller needs a policy".into())),
+            _ => None,
+        };
         let goals = evaluation::half_ring_targets(targets, target_seed);
         let mut out = Vec::new();
         for (k, c) in kinds.iter().zip(&controllers) {
             let ctrl: &mut dyn Controller = match k {
                 Kind::Mpc => mpc.as_mut().expect("built above"),
                 Kind::Random => &mut random,
+                Kind::Policy => learned.as_mut().expect("loaded above"),
             };
             let episodes = evaluation::evaluate(&mut plant, ctrl, &goals, &seeds, m, &|_| (), &keep_going)
                 .ok_or(Stop::Cancelled)?;

@@ -11,6 +11,7 @@ come out, as Python objects and NumPy arrays::
     run = snakec.simulate("designs/nav2023.toml", periods=5)
     nav = snakec.navigate("designs/nav2023.toml", target=(0.0, 0.5))
     ev = snakec.evaluate("designs/nav2023.toml", controllers=("mpc", "random"), targets=10)
+    run = snakec.train(algo="ber", epochs=100, out="runs/ber-0")   # chapter 4's learners
 
 A design is a path (``str`` or ``os.PathLike``) or a :class:`Design` made by
 :func:`load` or :func:`loads`. ``overrides`` are taken exactly like ``--set``: each
@@ -45,6 +46,7 @@ __all__ = [
     "Navigation",
     "Simulation",
     "SweepResult",
+    "TrainingRun",
     "build",
     "check",
     "compile",
@@ -55,6 +57,7 @@ __all__ = [
     "navigate",
     "simulate",
     "sweep",
+    "train",
     "__version__",
 ]
 
@@ -440,6 +443,7 @@ def simulate(
 
 # At the end: the module builds on the helpers above.
 from .planning import Evaluation, Navigation, evaluate, navigate  # noqa: E402
+from .training import TrainingRun, train  # noqa: E402
 
 try:
     import gymnasium as _gymnasium  # noqa: F401

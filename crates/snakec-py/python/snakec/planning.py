@@ -29,9 +29,11 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import numbers
 import operator
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -41,7 +43,7 @@ from . import DesignLike, Diagnostic, _native, _raise_on_errors, _source, loads
 __all__ = ["Evaluation", "Navigation", "evaluate", "navigate"]
 
 _PLANNERS = ("grid", "random", "cem")
-_CONTROLLERS = ("mpc", "random")
+_CONTROLLERS = ("mpc", "random", "policy")
 _U64 = 2**64
 
 
@@ -192,12 +194,12 @@ def _controllers(controllers) -> list[str]:
     if isinstance(controllers, str):
         controllers = (controllers,)
     if not isinstance(controllers, Sequence) or not all(isinstance(c, str) for c in controllers):
-        raise TypeError("controllers must be a sequence of 'mpc' and 'random'")
+        raise TypeError("controllers must be a sequence of 'mpc', 'random' and 'policy'")
     if not controllers:
-        raise ValueError("controllers must name at least one of 'mpc' and 'random'")
+        raise ValueError("controllers must name at least one of 'mpc', 'random' and 'policy'")
     for c in controllers:
         if c not in _CONTROLLERS:
-            raise ValueError(f"controllers: {c!r} is not 'mpc' or 'random'")
+            raise ValueError(f"controllers: {c!r} is not 'mpc', 'random' or 'policy'")
     if len(set(controllers)) != len(controllers):
         raise ValueError(f"controllers must not repeat a name: {list(controllers)}")
     return list(controllers)
@@ -232,7 +234,8 @@ def _mismatch(mismatch) -> list[tuple[str, float]]:
 def evaluate(
     design: DesignLike | None = None,
     *,
-    controllers: Sequence[str] = ("mpc",),
+    controllers: Sequence[str] | None = None,
+    policy: str | os.PathLike[str] | None = None,
     targets: int = 50,
     target_seed: int = 2023,
     seeds: Sequence[int] = (0, 1, 2),
@@ -250,13 +253,30 @@ def evaluate(
     """Scores controllers by the Table 4.1 protocol, as ``snakec evaluate``: every
     seed meets every one of ``targets`` half-ring targets drawn from ``target_seed``.
     ``controllers`` are ``"mpc"`` (the planner, with the planner keywords; see the
-    module) and ``"random"`` (uniform actions). ``mismatch`` perturbs the plant, not
+    module), ``"random"`` (uniform actions) and ``"policy"``: a trained policy, from
+    ``policy`` (a ``snakec train`` run folder or its ``policy.safetensors``), played
+    greedily. With a run folder and no ``design``, the run's own design is used. The
+    default is ``("policy",)`` when ``policy`` is given, else ``("mpc",)``. ``mismatch`` perturbs the plant, not
     the planner's model: factors on the nominal parameters, e.g. ``{"mu_t": 0.8}``
     (mu_f, mu_b, mu_t, k_b, period, gain). There is no planner ``seed``: each
     episode's seed comes from ``seeds`` and the target (the CLI's ``--seed`` has no
     effect here). Raises DesignError, or ValueError for a design that cannot navigate
     or bad settings; Ctrl-C stops it between periods."""
+    if controllers is None:
+        controllers = ("policy",) if policy is not None else ("mpc",)
     names = _controllers(controllers)
+    policy_bytes = None
+    if "policy" in names:
+        if policy is None:
+            raise ValueError("the 'policy' controller needs policy=<run folder or policy.safetensors>")
+        path = Path(os.fspath(policy))
+        run_dir = path if path.is_dir() else None
+        file = path / "policy.safetensors" if run_dir else path
+        policy_bytes = file.read_bytes()
+        if design is None and run_dir is not None:
+            from .training import _run_design
+
+            design, overrides = _run_design(run_dir), None
     n = _int("targets", targets, 1)
     tseed = _int("target_seed", target_seed, 0, _U64 - 1)
     ss = _seeds(seeds)
@@ -264,7 +284,7 @@ def evaluate(
     # The planner's seed is replaced by each episode's, so any value gives the same.
     settings = _planner(planner, candidates, horizon, iterations, elites, 0, model_elements, model_steps, adapt)
     d = _design(design, overrides)
-    report, out = _native.evaluate(d.name, d.text, list(d.overrides), names, n, tseed, ss, mm, settings)
+    report, out = _native.evaluate(d.name, d.text, list(d.overrides), names, n, tseed, ss, mm, settings, policy_bytes)
     diags = _raise_on_errors(report)
     cols, rows, plant, goals, scores = out
     columns = {"plant": np.full(len(rows), plant), "controller": np.array(rows, dtype=str)}
