@@ -61,7 +61,7 @@ fn main() {
         series: logs
             .iter()
             .map(|(algo, seeds)| Series {
-                label: format!("{algo} ({} seeds)", seeds.len()),
+                label: format!("{algo} ({} seed{})", seeds.len(), if seeds.len() == 1 { "" } else { "s" }),
                 runs: seeds
                     .iter()
                     .map(|rows| {
