@@ -78,3 +78,41 @@ def test_bad_settings_raise(tmp_path):
     with pytest.raises(ValueError, match="navigation needs a planar design"):
         snakec.train(DESIGNS / "spiral6.toml", epochs=1, config=QUICK)
     assert not list(tmp_path.iterdir()), "nothing is written"
+
+
+def _numpy_safetensors(data: bytes):
+    """A safetensors file read with NumPy alone: an 8-byte header length, a JSON header,
+    then the tensors (the layout its format page documents)."""
+    import json
+
+    import numpy as np
+
+    n = int.from_bytes(data[:8], "little")
+    header = json.loads(data[8 : 8 + n])
+    meta = header.pop("__metadata__", {})
+    body = data[8 + n :]
+    tensors = {}
+    for name, t in header.items():
+        assert t["dtype"] == "F64"
+        lo, hi = t["data_offsets"]
+        tensors[name] = np.frombuffer(body[lo:hi], dtype="<f8").reshape(t["shape"])
+    return tensors, meta
+
+
+def test_a_policy_file_runs_in_numpy(tmp_path):
+    # The header's layout and activations are enough to act: PyTorch's Linear layout.
+    import numpy as np
+
+    run = snakec.train(algo="ddpg", epochs=3, config=QUICK, out=tmp_path / "run")
+    tensors, meta = _numpy_safetensors(run.policy)
+    assert meta["hidden_activation"] == "relu" and meta["output_activation"] == "tanh"
+    layers = sorted({k.split(".")[1] for k in tensors if k.startswith("layers.")}, key=int)
+    obs = np.array([0.1, 0.4, 0.3, 0.0, 0.0, 0.0, 0.0])
+    x = obs
+    for i, l in enumerate(layers):
+        x = tensors[f"layers.{l}.weight"] @ x + tensors[f"layers.{l}.bias"]
+        x = np.tanh(x) if i == len(layers) - 1 else np.maximum(x, 0.0)
+    assert x.shape == (3,) and np.all(np.abs(x) <= 1.0)
+    # PyTorch's nn.Linear layout: weight is (out, in); the default 64-64 network.
+    assert [tensors[f"layers.{l}.weight"].shape for l in layers] == [(64, 7), (64, 64), (3, 64)]
+    assert float(meta["max_bias_pa"]) > 0 and meta["algo"] == "DDPG"

@@ -158,6 +158,53 @@ impl Ppo {
         (adv, ret)
     }
 
+    /// The clipped surrogate loss of a mini-batch: −mean min(ρA, clip(ρ)A), ρ = π/π_old.
+    pub fn surrogate(&self, obs: &DMatrix<f64>, act: &[&[f64]], old_logp: &[f64], adv: &[f64]) -> f64 {
+        let mu = self.policy.forward(obs);
+        let (lo, hi) = (1.0 - self.cfg.clip, 1.0 + self.cfg.clip);
+        let m = act.len() as f64;
+        (0..act.len())
+            .map(|c| {
+                let mu_c: Vec<f64> = mu.column(c).iter().copied().collect();
+                let ratio = (self.log_prob(&mu_c, act[c]) - old_logp[c]).exp();
+                -(ratio * adv[c]).min(ratio.clamp(lo, hi) * adv[c]) / m
+            })
+            .sum()
+    }
+
+    /// ∂(surrogate)/∂(policy parameters) and ∂/∂(log σ), through log π.
+    pub fn surrogate_gradient(
+        &self,
+        obs: &DMatrix<f64>,
+        act: &[&[f64]],
+        old_logp: &[f64],
+        adv: &[f64],
+    ) -> (Vec<f64>, Vec<f64>) {
+        let (m, ad) = (act.len() as f64, self.policy.outputs());
+        let tape = self.policy.forward_tape(obs);
+        let mu = tape.output();
+        let mut dmu = DMatrix::zeros(ad, act.len());
+        let mut dls = vec![0.0; ad];
+        for c in 0..act.len() {
+            let a = act[c];
+            let mu_c: Vec<f64> = mu.column(c).iter().copied().collect();
+            let ratio = (self.log_prob(&mu_c, a) - old_logp[c]).exp();
+            // The min picks the unclipped term unless clipping binds on its side.
+            let active = if adv[c] >= 0.0 { ratio < 1.0 + self.cfg.clip } else { ratio > 1.0 - self.cfg.clip };
+            if active {
+                let g = -adv[c] * ratio / m;
+                for k in 0..ad {
+                    let s2 = (2.0 * self.log_std[k]).exp();
+                    dmu[(k, c)] = g * (a[k] - mu_c[k]) / s2;
+                    dls[k] += g * ((a[k] - mu_c[k]).powi(2) / s2 - 1.0);
+                }
+            }
+        }
+        let mut gp = vec![0.0; self.policy.params.len()];
+        self.policy.backward(&tape, &dmu, &mut gp);
+        (gp, dls)
+    }
+
     fn update(&mut self) -> f64 {
         let (adv, ret) = self.advantages();
         let n = adv.len();
@@ -172,27 +219,10 @@ impl Ppo {
             for chunk in idx.chunks(self.cfg.minibatch) {
                 let m = chunk.len() as f64;
                 let obs = DMatrix::from_fn(od, chunk.len(), |r, c| self.rollout.obs[chunk[c] * od + r]);
-                // The policy: the clipped surrogate's gradient through log π.
-                let tape = self.policy.forward_tape(&obs);
-                let mu = tape.output();
-                let mut dmu = DMatrix::zeros(ad, chunk.len());
-                let mut dls = vec![0.0; ad];
-                for (c, &i) in chunk.iter().enumerate() {
-                    let a = &self.rollout.act[i * ad..(i + 1) * ad];
-                    let mu_c: Vec<f64> = mu.column(c).iter().copied().collect();
-                    let ratio = (self.log_prob(&mu_c, a) - self.rollout.logp[i]).exp();
-                    let active = if adv[i] >= 0.0 { ratio < 1.0 + self.cfg.clip } else { ratio > 1.0 - self.cfg.clip };
-                    if active {
-                        let g = -adv[i] * ratio / m;
-                        for k in 0..ad {
-                            let s2 = (2.0 * self.log_std[k]).exp();
-                            dmu[(k, c)] = g * (a[k] - mu_c[k]) / s2;
-                            dls[k] += g * ((a[k] - mu_c[k]).powi(2) / s2 - 1.0);
-                        }
-                    }
-                }
-                let mut gp = vec![0.0; self.policy.params.len()];
-                self.policy.backward(&tape, &dmu, &mut gp);
+                let act: Vec<&[f64]> = chunk.iter().map(|&i| &self.rollout.act[i * ad..(i + 1) * ad]).collect();
+                let old: Vec<f64> = chunk.iter().map(|&i| self.rollout.logp[i]).collect();
+                let a: Vec<f64> = chunk.iter().map(|&i| adv[i]).collect();
+                let (gp, dls) = self.surrogate_gradient(&obs, &act, &old, &a);
                 self.policy_opt.step(&mut self.policy.params, &gp);
                 self.std_opt.step(&mut self.log_std, &dls);
                 // The value: squared error to the GAE returns.
@@ -279,6 +309,46 @@ mod tests {
             |m: f64, x: f64| (-(x - m) * (x - m) / (2.0 * 0.09)).exp() / (0.3 * (2.0 * std::f64::consts::PI).sqrt());
         let want = (pdf(mu[0], a[0]) * pdf(mu[1], a[1])).ln();
         assert!((p.log_prob(&mu, &a) - want).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_surrogate_gradient_matches_finite_differences() {
+        use rand::RngExt;
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+        let cfg = PpoConfig { hidden: vec![5], init_log_std: -0.3, ..PpoConfig::default() };
+        let mut p = Ppo::new(4, 2, cfg, Xoshiro256PlusPlus::seed_from_u64(1));
+        for v in p.policy.params.iter_mut() {
+            *v += rng.random_range(-0.5..0.5);
+        }
+        let obs = DMatrix::from_fn(4, 6, |_, _| rng.random_range(-1.0..1.0));
+        let acts: Vec<Vec<f64>> =
+            (0..6).map(|_| vec![rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)]).collect();
+        let act: Vec<&[f64]> = acts.iter().map(Vec::as_slice).collect();
+        // Old log-probabilities near the current ones, so that some ratios clip and some do not.
+        let mu = p.policy.forward(&obs);
+        let old: Vec<f64> = (0..6)
+            .map(|c| {
+                p.log_prob(&mu.column(c).iter().copied().collect::<Vec<_>>(), act[c])
+                    + [-0.5, 0.05, 0.4, -0.02, 0.3, -0.3][c]
+            })
+            .collect();
+        let adv = [1.0, -0.7, 0.4, 2.0, -1.5, 0.3];
+        let (gp, gs) = p.surrogate_gradient(&obs, &act, &old, &adv);
+        let h = 1e-6;
+        for i in 0..p.policy.params.len() {
+            let (mut up, mut down) = (p.clone(), p.clone());
+            up.policy.params[i] += h;
+            down.policy.params[i] -= h;
+            let fd = (up.surrogate(&obs, &act, &old, &adv) - down.surrogate(&obs, &act, &old, &adv)) / (2.0 * h);
+            assert!((fd - gp[i]).abs() < 1e-6 * (1.0 + fd.abs()), "parameter {i}: {fd} vs {}", gp[i]);
+        }
+        for (k, g) in gs.iter().enumerate() {
+            let (mut up, mut down) = (p.clone(), p.clone());
+            up.log_std[k] += h;
+            down.log_std[k] -= h;
+            let fd = (up.surrogate(&obs, &act, &old, &adv) - down.surrogate(&obs, &act, &old, &adv)) / (2.0 * h);
+            assert!((fd - g).abs() < 1e-6 * (1.0 + fd.abs()), "log σ {k}: {fd} vs {g}");
+        }
     }
 
     #[test]
