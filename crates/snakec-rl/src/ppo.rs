@@ -335,12 +335,12 @@ mod tests {
         let adv = [1.0, -0.7, 0.4, 2.0, -1.5, 0.3];
         let (gp, gs) = p.surrogate_gradient(&obs, &act, &old, &adv);
         let h = 1e-6;
-        for i in 0..p.policy.params.len() {
+        for (i, g) in gp.iter().enumerate() {
             let (mut up, mut down) = (p.clone(), p.clone());
             up.policy.params[i] += h;
             down.policy.params[i] -= h;
             let fd = (up.surrogate(&obs, &act, &old, &adv) - down.surrogate(&obs, &act, &old, &adv)) / (2.0 * h);
-            assert!((fd - gp[i]).abs() < 1e-6 * (1.0 + fd.abs()), "parameter {i}: {fd} vs {}", gp[i]);
+            assert!((fd - g).abs() < 1e-6 * (1.0 + fd.abs()), "parameter {i}: {fd} vs {g}");
         }
         for (k, g) in gs.iter().enumerate() {
             let (mut up, mut down) = (p.clone(), p.clone());
