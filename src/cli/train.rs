@@ -204,7 +204,8 @@ pub fn run(a: TrainArgs) -> Exit {
     let (mut steps, first) = (0usize, trainer.epoch());
     let mut window: std::collections::VecDeque<(f64, bool)> = Default::default();
     while !trainer.finished() && !stop.load(Ordering::Relaxed) {
-        let r = trainer.run_epoch();
+        let rec = trainer.run_epoch();
+        let r = &rec.log;
         steps += r.steps;
         window.push_back((r.ret, r.success));
         if window.len() > 50 {
@@ -215,7 +216,7 @@ pub fn run(a: TrainArgs) -> Exit {
         let wins = window.iter().filter(|w| w.1).count() as f64 / n;
         bar.set_message(format!("return {ret:.1}, success {:.0}%", 100.0 * wins));
         bar.set_position(r.epoch as u64);
-        rows.push(training::log_row(&r));
+        rows.push(training::log_row(&rec));
         if r.epoch.is_multiple_of(trainer.cfg.checkpoint_every) || trainer.finished() {
             if let Err(e) = save(&a.out, &name, &trainer, &rows) {
                 bar.abandon();

@@ -12,9 +12,10 @@ pub const LOG_HEADER: &str = "epoch,return,success,steps,p_b,backward,critic_los
 
 /// One epoch's row of `log.csv`, at full precision.
 pub fn log_row(r: &Record) -> String {
+    let l = &r.log;
     format!(
         "{},{},{},{},{},{},{},{},{}",
-        r.epoch, r.ret, r.success as u8, r.steps, r.p_b, r.backward as u8, r.loss, r.distance, r.deflection
+        l.epoch, l.ret, l.success as u8, l.steps, l.p_b, l.backward as u8, l.loss, r.distance, r.deflection
     )
 }
 

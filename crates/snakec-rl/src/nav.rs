@@ -38,8 +38,7 @@ pub struct NavTask {
     pub fixed_target: [f64; 2],
     /// n of the curriculum's ψ = π·i²/(4n²): the epoch at which the whole ring opens.
     pub curriculum_epochs: usize,
-    // The trial under way, from which observations are built.
-    poses: Vec<Vec<f64>>,
+    // The trial under way: its actions give the observations' history.
     actions: Vec<Vec<f64>>,
     goal: Vec<f64>,
 }
@@ -55,15 +54,7 @@ fn wrap(a: f64) -> f64 {
 
 impl NavTask {
     pub fn new(env: NavEnv, targets: Targets, curriculum_epochs: usize) -> NavTask {
-        NavTask {
-            env,
-            targets,
-            fixed_target: [0.0, 0.5],
-            curriculum_epochs,
-            poses: Vec::new(),
-            actions: Vec::new(),
-            goal: vec![0.0, 0.0],
-        }
+        NavTask { env, targets, fixed_target: [0.0, 0.5], curriculum_epochs, actions: Vec::new(), goal: vec![0.0, 0.0] }
     }
 
     /// The environment's action for a learner's.
@@ -162,16 +153,15 @@ impl GoalEnv for NavTask {
     fn reset(&mut self, s: &Setup) -> (Vec<f64>, Vec<f64>) {
         self.env.reset([s.goal[0], s.goal[1]]);
         self.goal = s.goal.clone();
-        self.poses = vec![self.env.pose().to_vec()];
         self.actions.clear();
-        let obs = self.obs(&self.poses[0], &self.goal, [0.0; 2], [0.0; 2]);
-        (self.poses[0].clone(), obs)
+        let pose = self.env.pose().to_vec();
+        let obs = self.obs(&pose, &self.goal, [0.0; 2], [0.0; 2]);
+        (pose, obs)
     }
     fn step(&mut self, a: &[f64]) -> Step {
         let r = self.env.step(self.action(a));
         let pose = self.env.pose().to_vec();
         self.actions.push(a.to_vec());
-        self.poses.push(pose.clone());
         let n = self.actions.len();
         let obs = self.obs(
             &pose,

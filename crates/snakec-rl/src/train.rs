@@ -29,16 +29,10 @@ pub struct Trainer {
     pub learner: Learner,
 }
 
-/// One epoch's line of the log.
+/// One epoch's line of the log: the learner's record and the trial's averages.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Record {
-    pub epoch: usize,
-    pub ret: f64,
-    pub success: bool,
-    pub steps: usize,
-    pub p_b: f64,
-    pub backward: bool,
-    pub loss: f64,
+    pub log: EpochLog,
     /// Mean ΔL_t/ΔL₀ and mean Δθ_r,t over the trial's steps (Fig 4.6C–D).
     pub distance: f64,
     pub deflection: f64,
@@ -129,17 +123,7 @@ impl Trainer {
             }
         };
         let (distance, deflection) = trial_metrics(&trial);
-        Record {
-            epoch: log.epoch,
-            ret: log.ret,
-            success: log.success,
-            steps: log.steps,
-            p_b: log.p_b,
-            backward: log.backward,
-            loss: log.loss,
-            distance,
-            deflection,
-        }
+        Record { log, distance, deflection }
     }
 
     /// Everything a resumed run needs, with the config in the header.
