@@ -6,18 +6,12 @@
 //! usage: cargo run --release --example rl_curves -- RUN... -o PREFIX
 //! writes PREFIX-curves.svg and PREFIX-table.md.
 
+use snakec_core::model::evaluation::TABLE_4_1;
 use snakec_emit::learning_svg::{moving_average, svg, Panel, Series};
+use snakec_emit::training::curve_columns;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::PathBuf;
-
-/// Table 4.1 as printed: (name, v_avg, distance, deflection, success %).
-const TABLE_4_1: [(&str, f64, f64, f64, f64); 4] = [
-    ("PPO", 0.0061, 0.6241, 0.4049, 64.44),
-    ("HER", 0.0080, 0.5202, 0.6702, 43.33),
-    ("DDPG", 0.0114, 0.3903, 0.3915, 61.11),
-    ("BER", 0.0169, 0.4002, 0.2920, 100.0),
-];
 
 fn field<'a>(config: &'a str, key: &str) -> &'a str {
     config.lines().find_map(|l| l.strip_prefix(&format!("{key} = "))).unwrap_or("?").trim_matches('"')
@@ -39,14 +33,7 @@ fn main() {
         let algo = field(&config, "algo").to_uppercase();
         task = field(&config, "task").to_string();
         let log = std::fs::read_to_string(r.join("log.csv")).unwrap_or_default();
-        let rows: Vec<[f64; 5]> = log
-            .lines()
-            .skip(1)
-            .filter_map(|l| {
-                let v: Vec<f64> = l.split(',').filter_map(|x| x.parse().ok()).collect();
-                (v.len() == 9).then(|| [v[0], v[1], v[2], v[7], v[8]])
-            })
-            .collect();
+        let rows = curve_columns(&log.lines().skip(1).map(str::to_string).collect::<Vec<_>>());
         logs.entry(algo.clone()).or_default().push(rows);
         if let Ok(csv) = std::fs::read_to_string(r.join("evaluate.csv")) {
             for l in csv.lines().skip(1) {

@@ -9,7 +9,7 @@
 
 use super::navigate::{checked_instance, PlannerOpts};
 use super::{progress_bar, usage_error, DesignOpts, Exit};
-use snakec_core::model::evaluation::{self, Controller, Episode, RandomPolicy, Scores};
+use snakec_core::model::evaluation::{self, Controller, Episode, RandomPolicy, Scores, TABLE_4_1};
 use snakec_core::model::mpc::Mpc;
 use snakec_core::model::navigation::{Mismatch, NavEnv, NavSettings, Parameter};
 use snakec_emit::learning_svg::{paths, Path};
@@ -67,14 +67,6 @@ impl ControllerKind {
         }
     }
 }
-
-/// Table 4.1 as printed (§4.2.3.3): (name, v_avg m/s, distance m/m, deflection rad, success %).
-const TABLE_4_1: [(&str, f64, f64, f64, f64); 4] = [
-    ("PPO", 0.0061, 0.6241, 0.4049, 64.44),
-    ("HER", 0.0080, 0.5202, 0.6702, 43.33),
-    ("DDPG", 0.0114, 0.3903, 0.3915, 61.11),
-    ("BER", 0.0169, 0.4002, 0.2920, 100.0),
-];
 
 fn parse_mismatch(items: &[String]) -> Result<Mismatch, String> {
     let pairs = items

@@ -45,16 +45,20 @@ pub fn state(name: &str, t: &Trainer, rows: &[String]) -> Result<Vec<(&'static s
     ])
 }
 
-/// The return, success rate, average distance and deflection by epoch, each over a
-/// window of 50 epochs as in Figs 4.6 and 4.8.
-fn curves(name: &str, t: &Trainer, rows: &[String]) -> Result<String, String> {
-    let cols: Vec<[f64; 5]> = rows
-        .iter()
+/// The plotted columns of log rows: (epoch, return, success, distance, deflection).
+pub fn curve_columns(rows: &[String]) -> Vec<[f64; 5]> {
+    rows.iter()
         .filter_map(|r| {
             let v: Vec<f64> = r.split(',').map(|x| x.parse().unwrap_or(f64::NAN)).collect();
             (v.len() == 9).then(|| [v[0], v[1], v[2], v[7], v[8]])
         })
-        .collect();
+        .collect()
+}
+
+/// The return, success rate, average distance and deflection by epoch, each over a
+/// window of 50 epochs as in Figs 4.6 and 4.8.
+fn curves(name: &str, t: &Trainer, rows: &[String]) -> Result<String, String> {
+    let cols = curve_columns(rows);
     let epochs: Vec<f64> = cols.iter().map(|c| c[0]).collect();
     let cfg = &t.cfg;
     let panel = |k: usize, label: &str| {

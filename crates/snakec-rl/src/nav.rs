@@ -19,7 +19,7 @@ use crate::task::{Direction, GoalEnv, GoalTask, Setup, Step, Trial};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::RngExt;
 use snakec_core::model::evaluation::RING_DISTANCE;
-use snakec_core::model::navigation::{Action, NavEnv};
+use snakec_core::model::navigation::{wrap, Action, NavEnv};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Which targets the forward trials pursue.
@@ -41,15 +41,6 @@ pub struct NavTask {
     // The trial under way: its actions give the observations' history.
     actions: Vec<Vec<f64>>,
     goal: Vec<f64>,
-}
-
-fn wrap(a: f64) -> f64 {
-    let w = (a + PI).rem_euclid(2.0 * PI) - PI;
-    if w <= -PI {
-        w + 2.0 * PI
-    } else {
-        w
-    }
 }
 
 impl NavTask {
@@ -106,20 +97,14 @@ impl GoalTask for NavTask {
     }
     /// Eq 4.13–4.14, with ΔL₀ from where the walk starts.
     fn reward(&self, trial: &Trial, to: usize, goal: &[f64], dir: Direction) -> f64 {
-        let st = &self.env.settings;
         let start = match dir {
             Direction::Forward => &trial.states[0],
             Direction::Reversed => trial.states.last().expect("a trial has states"),
         };
         let dist = |s: &[f64]| ((goal[0] - s[0]).powi(2) + (goal[1] - s[1]).powi(2)).sqrt();
         let s = &trial.states[to];
-        let dth = wrap((goal[1] - s[1]).atan2(goal[0] - s[0]) - s[2]).abs();
-        let dr = if dth <= FRAC_PI_2 { dth } else { PI - dth };
-        let mut r = st.w1 * dist(s) / dist(start).max(1e-12) + st.w2 * 2.0 * dr / PI;
-        if self.reached(s, goal) {
-            r += st.success_reward;
-        }
-        r
+        let dth = wrap((goal[1] - s[1]).atan2(goal[0] - s[0]) - s[2]);
+        self.env.settings.reward(dist(s), dist(start).max(1e-12), dth, self.reached(s, goal))
     }
     fn back_step(&self, a: &[f64]) -> Vec<f64> {
         vec![a[0], a[1], -a[2]]

@@ -98,8 +98,9 @@ impl Mlp {
         *self.sizes.last().expect("a network has layers")
     }
 
-    /// Layer l's weights and biases, and where they start in `params`.
-    fn layer(&self, l: usize) -> (usize, usize, usize) {
+    /// Where layer l's weights (outputs × inputs, column-major, then its biases) start
+    /// in `params`, and its input and output sizes.
+    pub fn layer(&self, l: usize) -> (usize, usize, usize) {
         let off: usize = self.sizes.windows(2).take(l).map(|w| w[0] * w[1] + w[1]).sum();
         (off, self.sizes[l], self.sizes[l + 1])
     }

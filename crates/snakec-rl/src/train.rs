@@ -14,9 +14,10 @@ use crate::store::{Persist, Store};
 use crate::task::{GoalTask, Trial};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::SeedableRng;
+use snakec_core::model::navigation::deflection;
 use snakec_core::model::navigation::{NavEnv, NavSettings};
 use snakec_core::model::Instance;
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 
 pub enum Learner {
     OffPolicy(Box<OffPolicyRun<Ddpg>>),
@@ -46,8 +47,7 @@ fn trial_metrics(trial: &Trial) -> (f64, f64) {
     let (mut dist, mut defl) = (0.0, 0.0);
     for t in &trial.transitions {
         dist += t.next[0].hypot(t.next[1]) / dl0 / n;
-        let d = (t.next[2] * PI).abs();
-        defl += if d <= FRAC_PI_2 { d } else { PI - d } / n;
+        defl += deflection(t.next[2] * PI) / n;
     }
     (dist, defl)
 }
@@ -167,8 +167,7 @@ impl Trainer {
             crate::nn::Activation::Identity => "identity",
         };
         for l in 0..net.sizes.len() - 1 {
-            let off: usize = net.sizes.windows(2).take(l).map(|w| w[0] * w[1] + w[1]).sum();
-            let (i, o) = (net.sizes[l], net.sizes[l + 1]);
+            let (off, i, o) = net.layer(l);
             // Stored row-major (out × in) as PyTorch's Linear.weight; ours is column-major.
             let w: Vec<f64> =
                 (0..o).flat_map(|r| (0..i).map(move |c| (r, c))).map(|(r, c)| net.params[off + c * o + r]).collect();

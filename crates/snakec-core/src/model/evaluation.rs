@@ -13,10 +13,19 @@
 //! - each metric is averaged over every episode of every seed.
 
 use super::mpc::Mpc;
-use super::navigation::{Action, Mismatch, NavEnv};
+use super::navigation::{deflection, Action, Mismatch, NavEnv};
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
+
+/// Table 4.1 as printed (§4.2.3.3): (name, v_avg m/s, distance m/m, deflection rad,
+/// success %).
+pub const TABLE_4_1: [(&str, f64, f64, f64, f64); 4] = [
+    ("PPO", 0.0061, 0.6241, 0.4049, 64.44),
+    ("HER", 0.0080, 0.5202, 0.6702, 43.33),
+    ("DDPG", 0.0114, 0.3903, 0.3915, 61.11),
+    ("BER", 0.0169, 0.4002, 0.2920, 100.0),
+];
 
 /// The half ring of random targets (§4.2.3.3): distance range, m.
 pub const RING_DISTANCE: (f64, f64) = (0.3, 1.0);
@@ -137,9 +146,8 @@ pub fn episode_while(
                 path.push([s.t, s.x, s.y, s.heading]);
             }
         });
-        let d = r.state[2].abs();
         dist += (r.state[0].powi(2) + r.state[1].powi(2)).sqrt() / dl0;
-        defl += if d <= FRAC_PI_2 { d } else { PI - d };
+        defl += deflection(r.state[2]);
         ret += r.reward;
         success |= r.success;
     }

@@ -56,6 +56,30 @@ impl NavSettings {
     }
 }
 
+/// Δθ_r of eq 4.14: the deflection from the target's direction, forwards or backwards,
+/// in [0, π/2].
+pub fn deflection(dth: f64) -> f64 {
+    let d = dth.abs();
+    if d <= FRAC_PI_2 {
+        d
+    } else {
+        PI - d
+    }
+}
+
+impl NavSettings {
+    /// The reward of eq 4.13 at distance `dl` (of ΔL₀ at the start) and relative
+    /// direction `dth`, with R_g on success.
+    pub fn reward(&self, dl: f64, dl0: f64, dth: f64, success: bool) -> f64 {
+        let r = self.w1 * dl / dl0 + self.w2 * 2.0 * deflection(dth) / PI;
+        if success {
+            r + self.success_reward
+        } else {
+            r
+        }
+    }
+}
+
 impl Default for NavSettings {
     fn default() -> Self {
         NavSettings {
@@ -255,7 +279,8 @@ pub struct NavSnapshot {
     target: [f64; 2],
 }
 
-fn wrap(a: f64) -> f64 {
+/// An angle in (−π, π].
+pub fn wrap(a: f64) -> f64 {
     let w = (a + PI).rem_euclid(TAU) - PI;
     if w <= -PI {
         PI
@@ -518,12 +543,7 @@ impl NavEnv {
         self.hist = [[b1, b2], self.hist[0]];
         let dl = self.distance();
         let s = self.observe();
-        let d = s[2].abs();
-        let dr = if d <= FRAC_PI_2 { d } else { PI - d };
-        let mut reward = self.settings.w1 * dl / self.dl0 + self.settings.w2 * 2.0 * dr / PI;
-        if success {
-            reward += self.settings.success_reward;
-        }
+        let reward = self.settings.reward(dl, self.dl0, s[2], success);
         self.done = self.done || success || self.sim.state.t >= self.settings.time_limit - 1e-9;
         StepResult { state: s, reward, done: self.done, success }
     }
