@@ -3,27 +3,35 @@
 # learners with `snakec train` for each seed, then scores every run with `snakec
 # evaluate RUN` and draws the learning curves of each task (examples/rl_curves.rs).
 # Runs already in runs/ are resumed, so the script can be restarted after a stop.
-# usage: experiments/fig4_6.sh [TASK=fixed|random] [EPOCHS] [SEEDS] [JOBS]
+# Each run's output (with its wall time) is appended to runs/TASK-ALGO-SEED.log.
+# usage: experiments/fig4_6.sh [TASK=fixed|random] [EPOCHS] [SEEDS] [JOBS] [STEPS_PER_PERIOD]
+#   STEPS_PER_PERIOD: the training simulator's time steps (default: the design's 100);
+#   evaluation always uses the design's own resolution.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 TASK=${1:-fixed}
 EPOCHS=${2:-10000}
 SEEDS=${3:-"0 1 2"}
 JOBS=${4:-2}
+STEPS=${5:-}
 cargo build --release --bin snakec --example rl_curves
-S=target/release/snakec
+# SNAKEC=path pins the binary, so that rebuilding during long runs cannot change them.
+S=${SNAKEC:-target/release/snakec}
 mkdir -p runs
 one() {
   local algo=$1 seed=$2 dir=runs/$TASK-$1-$2
+  local res=()
+  [ -n "$STEPS" ] && res=(--steps-per-period "$STEPS")
   if [ -f "$dir/checkpoint.safetensors" ]; then
-    "$S" train --resume --epochs "$EPOCHS" -o "$dir"
+    "$S" train --resume --epochs "$EPOCHS" -o "$dir" 2>>"$dir.log"
   else
-    "$S" train designs/nav2023.toml --algo "$algo" --task "$TASK" --epochs "$EPOCHS" --seed "$seed" -o "$dir"
+    "$S" train designs/nav2023.toml --algo "$algo" --task "$TASK" --epochs "$EPOCHS" --seed "$seed" \
+      "${res[@]}" -o "$dir" 2>>"$dir.log"
   fi
   "$S" evaluate "$dir" --targets 50 --seeds 0 --markdown "$dir/evaluate.md" > /dev/null
 }
 export -f one
-export S TASK EPOCHS
+export S TASK EPOCHS STEPS
 for seed in $SEEDS; do for algo in ber ddpg her ppo; do echo "$algo $seed"; done; done |
   xargs -P "$JOBS" -L 1 bash -c 'one "$0" "$1"'
 target/release/examples/rl_curves runs/"$TASK"-* -o "docs/rl/$TASK"
