@@ -1,12 +1,17 @@
 //! Small dense networks with hand-written backpropagation, and Adam.
 //!
 //! The learners need 2–3 layer perceptrons of 64–256 units and nothing else, so this
-//! is a flat parameter vector, nalgebra's matrix product (matrixmultiply, one thread,
-//! hence deterministic) and the chain rule written out. A flat vector makes Adam, the
+//! is a flat parameter vector, matrixmultiply's product (one thread, hence
+//! deterministic) and the chain rule written out. A flat vector makes Adam, the
 //! target networks' soft update and the checkpoints one loop each. A batch is a
 //! matrix with one sample per column.
+//!
+//! The products call matrixmultiply directly rather than through nalgebra's `*`:
+//! nalgebra falls back to a scalar loop whenever a side is 5 or less, which is every
+//! product of a critic's single output or an actor's three, and that loop cost more
+//! than all the 64-wide products together.
 
-use nalgebra::{DMatrix, DMatrixView};
+use nalgebra::DMatrix;
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::RngExt;
 
@@ -125,17 +130,15 @@ impl Mlp {
 
     pub fn forward_tape(&self, x: &DMatrix<f64>) -> Tape {
         assert_eq!(x.nrows(), self.inputs(), "input size");
+        let batch = x.ncols();
         let mut outs = vec![x.clone()];
         for l in 0..self.sizes.len() - 1 {
             let (off, n_in, n_out) = self.layer(l);
-            let w = DMatrixView::from_slice(&self.params[off..off + n_in * n_out], n_out, n_in);
-            let b = &self.params[off + n_in * n_out..off + n_in * n_out + n_out];
-            let mut z = w * outs.last().expect("input");
-            for mut col in z.column_iter_mut() {
-                for (v, bi) in col.iter_mut().zip(b) {
-                    *v += bi;
-                }
-            }
+            let (w, b) = self.params[off..off + n_in * n_out + n_out].split_at(n_in * n_out);
+            // z starts as the bias in every column, then z += W·x.
+            let mut z = DMatrix::from_fn(n_out, batch, |i, _| b[i]);
+            let input = outs.last().expect("input");
+            gemm((n_out, n_in, batch), (w, 1, n_out), (input.as_slice(), 1, n_in), z.as_mut_slice(), n_out);
             self.activation(l).apply(&mut z);
             outs.push(z);
         }
@@ -145,22 +148,68 @@ impl Mlp {
     /// Adds ∂L/∂params to `grad` for ∂L/∂output `dout`, and returns ∂L/∂input.
     pub fn backward(&self, tape: &Tape, dout: &DMatrix<f64>, grad: &mut [f64]) -> DMatrix<f64> {
         assert_eq!(grad.len(), self.params.len(), "gradient size");
+        let batch = dout.ncols();
         let mut d = dout.clone();
         for l in (0..self.sizes.len() - 1).rev() {
             let (off, n_in, n_out) = self.layer(l);
             self.activation(l).back(&tape.outs[l + 1], &mut d);
             let x = &tape.outs[l];
-            let dw = &d * x.transpose();
-            for (g, v) in grad[off..off + n_in * n_out].iter_mut().zip(dw.iter()) {
-                *g += v;
+            let (gw, gb) = grad[off..off + n_in * n_out + n_out].split_at_mut(n_in * n_out);
+            // ∂L/∂W += d·xᵀ (xᵀ read through x's strides), ∂L/∂b += d's row sums.
+            gemm((n_out, batch, n_in), (d.as_slice(), 1, n_out), (x.as_slice(), n_in, 1), gw, n_out);
+            // Row sums a column at a time: the storage order, which vectorises.
+            let mut sums = vec![0.0; n_out];
+            for col in d.as_slice().chunks_exact(n_out) {
+                for (s, v) in sums.iter_mut().zip(col) {
+                    *s += v;
+                }
             }
-            for (i, row) in d.row_iter().enumerate() {
-                grad[off + n_in * n_out + i] += row.sum();
+            for (g, s) in gb.iter_mut().zip(sums) {
+                *g += s;
             }
-            let w = DMatrixView::from_slice(&self.params[off..off + n_in * n_out], n_out, n_in);
-            d = w.transpose() * &d;
+            // ∂L/∂x = Wᵀ·d.
+            let w = &self.params[off..off + n_in * n_out];
+            let mut dx = DMatrix::zeros(n_in, batch);
+            gemm((n_in, n_out, batch), (w, n_out, 1), (d.as_slice(), 1, n_out), dx.as_mut_slice(), n_in);
+            d = dx;
         }
         d
+    }
+}
+
+/// c += A·B for column-major c (m × n, leading dimension `ldc`), with A (m × k) and B
+/// (k × n) given as slices with their row and column strides.
+fn gemm(
+    (m, k, n): (usize, usize, usize),
+    (a, rsa, csa): (&[f64], usize, usize),
+    (b, rsb, csb): (&[f64], usize, usize),
+    c: &mut [f64],
+    ldc: usize,
+) {
+    // The strides must stay inside the slices, which is what makes the call sound.
+    let last = |rows: usize, cols: usize, rs: usize, cs: usize| (rows.max(1) - 1) * rs + (cols.max(1) - 1) * cs;
+    assert!(m * k == 0 || last(m, k, rsa, csa) < a.len(), "A out of bounds");
+    assert!(k * n == 0 || last(k, n, rsb, csb) < b.len(), "B out of bounds");
+    assert!(m * n == 0 || last(m, n, 1, ldc) < c.len(), "C out of bounds");
+    // SAFETY: every element the product reads or writes lies inside its slice (checked
+    // above), and c does not alias a or b (a shared and a unique borrow).
+    unsafe {
+        matrixmultiply::dgemm(
+            m,
+            k,
+            n,
+            1.0,
+            a.as_ptr(),
+            rsa as isize,
+            csa as isize,
+            b.as_ptr(),
+            rsb as isize,
+            csb as isize,
+            1.0,
+            c.as_mut_ptr(),
+            1,
+            ldc as isize,
+        );
     }
 }
 
