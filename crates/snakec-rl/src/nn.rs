@@ -36,12 +36,17 @@ impl Activation {
     /// Multiplies `d` (∂L/∂output) by the derivative, given the layer's output `y`.
     fn back(self, y: &DMatrix<f64>, d: &mut DMatrix<f64>) {
         match self {
-            Activation::Relu => d.zip_apply(y, |g, y| {
-                if y <= 0.0 {
-                    *g = 0.0
+            // Plain slices and a select rather than a branch, so that the loop vectorises.
+            Activation::Relu => {
+                for (g, y) in d.as_mut_slice().iter_mut().zip(y.as_slice()) {
+                    *g = if *y > 0.0 { *g } else { 0.0 };
                 }
-            }),
-            Activation::Tanh => d.zip_apply(y, |g, y| *g *= 1.0 - y * y),
+            }
+            Activation::Tanh => {
+                for (g, y) in d.as_mut_slice().iter_mut().zip(y.as_slice()) {
+                    *g *= 1.0 - y * y;
+                }
+            }
             Activation::Identity => {}
         }
     }
