@@ -27,6 +27,8 @@ fn main() {
     let mut logs: BTreeMap<String, Vec<Vec<[f64; 5]>>> = BTreeMap::new();
     // algo → evaluation episodes (success, v_avg, distance, deflection).
     let mut evals: BTreeMap<String, Vec<[f64; 4]>> = BTreeMap::new();
+    // algo → each run's success rate, so the spread between seeds shows.
+    let mut by_run: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     let mut task = String::new();
     for r in &runs {
         let Ok(config) = std::fs::read_to_string(r.join("config.toml")) else { continue };
@@ -36,11 +38,15 @@ fn main() {
         let rows = curve_columns(&log.lines().skip(1).map(str::to_string).collect::<Vec<_>>());
         logs.entry(algo.clone()).or_default().push(rows);
         if let Ok(csv) = std::fs::read_to_string(r.join("evaluate.csv")) {
+            let (mut hits, mut n) = (0.0, 0.0);
             for l in csv.lines().skip(1) {
                 let v: Vec<&str> = l.split(',').collect();
                 let num = |i: usize| v.get(i).and_then(|x| x.parse::<f64>().ok()).unwrap_or(f64::NAN);
                 evals.entry(algo.clone()).or_default().push([num(5), num(7), num(8), num(9)]);
+                hits += num(5);
+                n += 1.0;
             }
+            by_run.entry(algo.clone()).or_default().push(100.0 * hits / n);
         }
     }
     let panel = |k: usize, label: &str| Panel {
@@ -72,7 +78,7 @@ fn main() {
     }
     std::fs::write(&curves, svg(&title, "epoch", &panels).expect("the curves render")).expect("the curves are written");
     let mut t = String::from(
-        "| algorithm | runs | episodes | success (%) | v_avg (m/s) | distance (m/m) | deflection (rad) | Table 4.1 success (%) | Table 4.1 v_avg (m/s) |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+        "| algorithm | runs | episodes | success (%) | by run (%) | v_avg (m/s) | distance (m/m) | deflection (rad) | Table 4.1 success (%) | Table 4.1 v_avg (m/s) |\n|---|---:|---:|---:|---|---:|---:|---:|---:|---:|\n",
     );
     for (algo, eps) in &evals {
         let n = eps.len() as f64;
@@ -81,10 +87,11 @@ fn main() {
             TABLE_4_1.iter().find(|p| p.0 == algo).map_or("| |".into(), |p| format!("| {:.2} | {:.4} |", p.4, p.1));
         writeln!(
             t,
-            "| {algo} | {} | {} | {:.2} | {:.4} | {:.4} | {:.4} {paper}",
+            "| {algo} | {} | {} | {:.2} | {} | {:.4} | {:.4} | {:.4} {paper}",
             logs.get(algo).map_or(0, Vec::len),
             eps.len(),
             100.0 * mean(0),
+            by_run[algo].iter().map(|v| format!("{v:.0}")).collect::<Vec<_>>().join(", "),
             mean(1),
             mean(2),
             mean(3)

@@ -50,6 +50,15 @@ fn mean_band(runs: &[Vec<(f64, f64)>]) -> Vec<(f64, f64, f64)> {
         .collect()
 }
 
+/// An epoch tick without plotters' ".0": epochs are whole numbers.
+fn whole(v: &f64) -> String {
+    if v.fract() == 0.0 {
+        format!("{v:.0}")
+    } else {
+        format!("{v}")
+    }
+}
+
 pub fn svg(title: &str, x_label: &str, panels: &[Panel]) -> Result<String, String> {
     let mut buf = String::new();
     {
@@ -74,7 +83,13 @@ pub fn svg(title: &str, x_label: &str, panels: &[Panel]) -> Result<String, Strin
                 .y_label_area_size(64)
                 .build_cartesian_2d(x0..x1, y0..y1)
                 .map_err(|e| e.to_string())?;
-            chart.configure_mesh().x_desc(x_label).y_desc(panel.y_label.as_str()).draw().map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .x_label_formatter(&whole)
+                .y_desc(panel.y_label.as_str())
+                .draw()
+                .map_err(|e| e.to_string())?;
             for (i, (s, band)) in panel.series.iter().zip(&bands).enumerate() {
                 let colour = Palette99::pick(i).to_rgba();
                 if s.runs.len() > 1 {
