@@ -152,16 +152,16 @@ pub fn run(a: SweepArgs) -> Exit {
         Ok(x) => x,
         Err(e) => return usage_error(format!("cannot write {}: {e}", out_path.display())),
     };
-    // Chunks arrive as large strings, or column chunks copied through in 8 kB pieces;
-    // a buffer of 1 MB keeps the writes few (8 kB writes cost more system time than
-    // the copy saves).
+    // CSV chunks arrive as large strings; a buffer of 1 MB keeps the writes few. Parquet
+    // writes its pages from where they are, with its own small buffer for the headers
+    // ([`sweep_parquet::ParquetOut`]), so it writes to the file itself.
     let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
     let started = std::time::Instant::now();
     let collect = a.plot.is_some();
     let progress = |d| bar.inc(d);
     let result = pool.install(|| {
         if parquet {
-            let mut out = sweep_parquet::ParquetOut::new(&mut w, &plan, (k, n), range.clone())?;
+            let mut out = sweep_parquet::ParquetOut::new(w.get_mut(), &plan, (k, n), range.clone())?;
             // The writer makes the varied fields' columns from the grid rows.
             let encoder = out.encoder();
             let r = plan.run_columns(

@@ -21,17 +21,18 @@ use arrow_schema::{DataType, Field, Schema};
 use bytes::Bytes;
 use parquet::arrow::{add_encoded_arrow_schema_to_metadata, ArrowSchemaConverter};
 use parquet::basic::{Compression, Encoding, PageType};
-use parquet::column::page::{CompressedPage, Page, PageWriter};
-use parquet::column::writer::ColumnCloseResult;
+use parquet::column::page::{CompressedPage, Page as PageData, PageWriter};
 use parquet::data_type::ByteArray;
-use parquet::file::metadata::{ColumnChunkMetaData, PageEncodingStats};
-use parquet::file::properties::WriterProperties;
-use parquet::file::reader::{ChunkReader, Length};
+use parquet::file::metadata::{
+    ColumnChunkMetaData, FileMetaData, PageEncodingStats, ParquetMetaData, ParquetMetaDataWriter, RowGroupMetaData,
+};
+use parquet::file::properties::{WriterProperties, WriterPropertiesPtr};
 use parquet::file::statistics::{Statistics, ValueStatistics};
-use parquet::file::writer::{SerializedFileWriter, SerializedPageWriter, TrackedWrite};
+use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
+use parquet::schema::types::SchemaDescPtr;
 use snakec_core::model::sweep::{Axis, Plan, Table, METRICS};
 use std::collections::HashMap;
-use std::io::Write;
+use std::io::{IoSlice, Write};
 use std::sync::Arc;
 
 /// Grid points per row group: large enough for fast scans, small enough to hold in
@@ -95,13 +96,29 @@ fn io(e: parquet::errors::ParquetError) -> std::io::Error {
     std::io::Error::other(e)
 }
 
-/// A Parquet file being written, a chunk of rows at a time.
+/// A Parquet file being written, a chunk of rows at a time. The pages are kept as they
+/// come, each column's in a list, and a finished row group goes to the output as one
+/// vectored write of them: no copy into a column chunk buffer, and none through
+/// `append_column`'s 8 kB reads. The crate makes the metadata and the footer.
 pub struct ParquetOut<W: Write + Send> {
-    file: SerializedFileWriter<W>,
+    out: W,
+    /// Bytes written so far: where the next column chunk starts in the file.
+    at: u64,
+    descr: SchemaDescPtr,
+    props: WriterPropertiesPtr,
+    row_groups: Vec<RowGroupMetaData>,
     layout: Arc<Layout>,
     group: Option<Group>,
-    /// Column chunk buffers, kept from one row group to the next.
-    spare: Vec<Vec<u8>>,
+    heads: Heads,
+    /// The last dictionary page of each varied field, with its range of indices: the
+    /// next row group usually has the same one.
+    dicts: Vec<Option<((u64, u64), Vec<u8>, Bytes)>>,
+    /// Written metric columns, back in the tables as they empty ([`ParquetOut::write`]).
+    spare_floats: Vec<Vec<f64>>,
+    /// Written page buffers, back to the workers through their [`Prepared`].
+    spare_bytes: Vec<Vec<u8>>,
+    /// Headers and small pages, copied together until a large page or the footer.
+    stage: Vec<u8>,
 }
 
 /// What the encoding needs of the sweep: its axes and where its rows lie.
@@ -121,13 +138,54 @@ pub struct Encoder(Arc<Layout>);
 #[derive(Default)]
 pub struct Prepared {
     rows: usize,
-    pages: Vec<(Bytes, Encoding)>,
+    pages: Vec<Page>,
     /// The pages' columns, for their statistics.
     columns: Vec<Kind>,
+    /// Buffers the writer gave back, for the next pages.
+    spare: Vec<Vec<u8>>,
+    error: Option<std::io::Error>,
 }
 
 /// Fewest rows a chunk has for its own pages.
 const PREPARED_MIN: usize = 1024;
+
+/// Page buffers a [`Prepared`] keeps for its next chunk.
+const SPARE_PER_SLOT: usize = 4;
+
+/// One page as the file holds it: the crate's header (with, for a metric, the
+/// definition levels that open the page's data), then the rest of its data.
+struct Page {
+    head: Vec<u8>,
+    body: Body,
+}
+
+enum Body {
+    Bytes(Vec<u8>),
+    /// A metric's values, the chunk's table column itself (Parquet's plain Float64 is
+    /// the values' little-endian bytes).
+    Floats(Vec<f64>),
+    /// Metric `k`'s column of the chunk's table, which the writer takes.
+    Table(usize),
+    /// A dictionary page's values, shared by the row groups that have the same one.
+    Shared(Bytes),
+}
+
+impl Page {
+    fn len(&self) -> usize {
+        self.head.len() + self.body.bytes().len()
+    }
+}
+
+impl Body {
+    fn bytes(&self) -> &[u8] {
+        match self {
+            Body::Bytes(b) => b,
+            Body::Floats(v) => bytemuck::cast_slice(v),
+            Body::Table(_) => &[],
+            Body::Shared(b) => b,
+        }
+    }
+}
 
 /// The row group being encoded.
 struct Group {
@@ -139,11 +197,11 @@ struct Group {
     columns: Vec<Column>,
 }
 
-/// One column chunk being encoded: its pages so far and the current page.
+/// One column chunk being encoded: its pages so far.
 struct Column {
-    out: TrackedWrite<Vec<u8>>,
-    dict_offset: Option<i64>,
-    data_offset: Option<i64>,
+    pages: Vec<Page>,
+    /// Whether the first page is the dictionary.
+    dict: bool,
     data_pages: i32,
     kind: Kind,
 }
@@ -157,10 +215,6 @@ enum Kind {
     Metric { index: usize, levels: Hybrid, values: Vec<u8>, nulls: u64, min: f64, max: f64 },
 }
 
-/// Room left before a metric page's values for its definition levels, so that a page
-/// without nulls needs no copy.
-const LEVEL_ROOM: usize = 16;
-
 impl<W: Write + Send> ParquetOut<W> {
     pub fn new(out: W, plan: &Plan, shard: (u64, u64), range: std::ops::Range<u64>) -> std::io::Result<Self> {
         let schema = schema(plan, shard);
@@ -170,13 +224,28 @@ impl<W: Write + Send> ParquetOut<W> {
             .build();
         add_encoded_arrow_schema_to_metadata(&schema, &mut props);
         let descr = ArrowSchemaConverter::new().convert(&schema).map_err(io)?;
-        let file = SerializedFileWriter::new(out, descr.root_schema_ptr(), Arc::new(props)).map_err(io)?;
         let mut strides = vec![1u64; plan.axes.len()];
         for k in (0..plan.axes.len().saturating_sub(1)).rev() {
             strides[k] = strides[k + 1] * plan.axes[k + 1].count as u64;
         }
         let layout = Layout { axes: plan.axes.clone(), strides, metrics: plan.metrics.len(), range };
-        Ok(ParquetOut { file, layout: Arc::new(layout), group: None, spare: Vec::new() })
+        // The file's magic number; the footer ends with it too.
+        let mut stage = Vec::with_capacity(STAGE + DIRECT);
+        stage.extend_from_slice(b"PAR1");
+        Ok(ParquetOut {
+            out,
+            at: 4,
+            descr: Arc::new(descr),
+            props: Arc::new(props),
+            row_groups: Vec::new(),
+            dicts: vec![None; plan.axes.len()],
+            layout: Arc::new(layout),
+            group: None,
+            heads: Heads::new(),
+            spare_floats: Vec::new(),
+            spare_bytes: Vec::new(),
+            stage,
+        })
     }
 
     /// The encoder for the worker threads.
@@ -188,17 +257,29 @@ impl<W: Write + Send> ParquetOut<W> {
     /// columns may be empty): its prepared pages, or else its rows into the pages
     /// being encoded.
     pub fn write(&mut self, t: &mut Table, prepared: &mut Prepared) -> std::io::Result<()> {
+        if let Some(e) = prepared.error.take() {
+            return Err(e);
+        }
+        while prepared.spare.len() < SPARE_PER_SLOT {
+            let Some(b) = self.spare_bytes.pop() else { break };
+            prepared.spare.push(b);
+        }
         if prepared.rows > 0 {
             let row = t.runs[0].0;
             self.enter_group(row)?;
             let Some(g) = self.group.as_mut() else { unreachable!("a row group was started") };
             if g.page_rows > 0 {
-                g.flush_page()?;
+                g.flush_page(&mut self.heads)?;
             }
-            for ((col, (buf, encoding)), kind) in
-                g.columns.iter_mut().zip(prepared.pages.drain(..)).zip(&prepared.columns)
-            {
-                col.write_data_page(buf, encoding, prepared.rows)?;
+            let na = self.layout.axes.len();
+            for ((col, mut page), kind) in g.columns.iter_mut().zip(prepared.pages.drain(..)).zip(&prepared.columns) {
+                if let Body::Table(k) = page.body {
+                    // The table's column is the page's values: take it, and leave an
+                    // emptied one of the same size for the table's next chunk.
+                    let spare = self.spare_floats.pop().unwrap_or_default();
+                    page.body = Body::Floats(std::mem::replace(&mut t.columns[na + k], spare));
+                }
+                col.push_data(page);
                 col.kind.merge(kind);
             }
             g.rows += prepared.rows;
@@ -221,7 +302,7 @@ impl<W: Write + Send> ParquetOut<W> {
                 pos += m;
                 row += m as u64;
                 if g.page_rows == PAGE_ROWS {
-                    g.flush_page()?;
+                    g.flush_page(&mut self.heads)?;
                 }
             }
         }
@@ -242,10 +323,25 @@ impl<W: Write + Send> ParquetOut<W> {
         let (g0, g1) = self.layout.group(row);
         let mut columns = Vec::new();
         for kind in self.layout.columns(g0, g1, PAGE_ROWS) {
-            let dict = self.layout.dictionary(&kind);
-            let mut c = Column::new(self.spare.pop().unwrap_or_default(), kind);
-            if let Some(page) = dict {
-                c.dict_offset = Some(c.write_page(page)? as i64);
+            let mut c = Column { pages: Vec::new(), dict: false, data_pages: 0, kind };
+            if let Kind::Grid { axis, dict: Some(range), .. } = c.kind {
+                let cached = self.dicts[axis].as_ref().filter(|d| d.0 == range);
+                let (head, values) = match cached {
+                    Some((_, head, values)) => (head.clone(), values.clone()),
+                    None => {
+                        let (values, count) = self.layout.dictionary(axis, range);
+                        let head = self.heads.of(values.len(), |buf| PageData::DictionaryPage {
+                            buf,
+                            num_values: count,
+                            encoding: Encoding::PLAIN,
+                            is_sorted: false,
+                        })?;
+                        self.dicts[axis] = Some((range, head.clone(), values.clone()));
+                        (head, values)
+                    }
+                };
+                c.pages.push(Page { head, body: Body::Shared(values) });
+                c.dict = true;
             }
             columns.push(c);
         }
@@ -253,32 +349,204 @@ impl<W: Write + Send> ParquetOut<W> {
         Ok(())
     }
 
-    /// Writes the current row group, if it has rows.
+    /// Writes the current row group, if it has rows: its pages, column by column, in
+    /// vectored writes, and its metadata for the footer.
     fn finish_group(&mut self) -> std::io::Result<()> {
         let Some(mut g) = self.group.take() else { return Ok(()) };
         if g.rows == 0 {
             return Ok(());
         }
         if g.page_rows > 0 {
-            g.flush_page()?;
+            g.flush_page(&mut self.heads)?;
         }
-        let descrs: Vec<_> = (0..g.columns.len()).map(|c| self.file.schema_descr().column(c)).collect();
-        let mut rg = self.file.next_row_group().map_err(io)?;
-        for (col, descr) in g.columns.into_iter().zip(descrs) {
-            let (close, buf) = col.close(descr, &self.layout.axes, g.rows as u64)?;
-            rg.append_column(&Chunk(&buf), close).map_err(io)?;
-            let mut buf = buf;
-            buf.clear();
-            self.spare.push(buf);
+        let start = self.at;
+        let mut at = start;
+        let mut chunks = Vec::with_capacity(g.columns.len());
+        for (c, col) in g.columns.iter().enumerate() {
+            let descr = self.descr.column(c);
+            let size: u64 = col.pages.iter().map(|p| p.len() as u64).sum();
+            let data_at = at + if col.dict { col.pages[0].len() as u64 } else { 0 };
+            chunks.push(col.metadata(descr, &self.layout.axes, g.rows as u64, at, data_at, size)?);
+            at += size;
         }
-        rg.close().map_err(io)?;
+        for page in g.columns.iter().flat_map(|c| &c.pages) {
+            self.stage_or_write(page)?;
+        }
+        self.at = at;
+        let group = RowGroupMetaData::builder(self.descr.clone())
+            .set_column_metadata(chunks)
+            .set_total_byte_size((at - start) as i64)
+            .set_num_rows(g.rows as i64)
+            .set_sorting_columns(self.props.sorting_columns().cloned())
+            .set_ordinal(self.row_groups.len() as i32)
+            .set_file_offset(start as i64)
+            .build()
+            .map_err(io)?;
+        self.row_groups.push(group);
+        // The buffers go back to the tables and the workers.
+        for page in g.columns.into_iter().flat_map(|c| c.pages) {
+            match page.body {
+                Body::Floats(mut v) if self.spare_floats.len() < SPARE_FLOATS => {
+                    v.clear();
+                    self.spare_floats.push(v);
+                }
+                Body::Bytes(mut b) if self.spare_bytes.len() < SPARE_BYTES => {
+                    b.clear();
+                    self.spare_bytes.push(b);
+                }
+                _ => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes a page: a large one with the staged bytes before it, in one call; a small
+    /// one into the stage.
+    fn stage_or_write(&mut self, page: &Page) -> std::io::Result<()> {
+        let body = page.body.bytes();
+        if body.len() >= DIRECT {
+            write_all_vectored(&mut self.out, &[&self.stage, &page.head, body])?;
+            self.stage.clear();
+        } else {
+            self.stage.extend_from_slice(&page.head);
+            self.stage.extend_from_slice(body);
+            if self.stage.len() >= STAGE {
+                self.out.write_all(&self.stage)?;
+                self.stage.clear();
+            }
+        }
         Ok(())
     }
 
     /// Writes the last row group and the footer, and returns the output.
     pub fn finish(mut self) -> std::io::Result<W> {
         self.finish_group()?;
-        self.file.into_inner().map_err(io)
+        let props = &self.props;
+        let rows = self.row_groups.iter().map(|g| g.num_rows()).sum();
+        let file = FileMetaData::new(
+            props.writer_version().as_num(),
+            rows,
+            Some(props.created_by().to_string()),
+            props.key_value_metadata().cloned(),
+            self.descr.clone(),
+            None,
+        );
+        let meta = ParquetMetaData::new(file, std::mem::take(&mut self.row_groups));
+        let mut footer = Vec::new();
+        ParquetMetaDataWriter::new(&mut footer, &meta)
+            .with_write_path_in_schema(props.write_path_in_schema())
+            .with_preserve_page_index_locations(false)
+            .finish()
+            .map_err(io)?;
+        self.stage.extend_from_slice(&footer);
+        self.out.write_all(&self.stage)?;
+        self.out.flush()?;
+        Ok(self.out)
+    }
+}
+
+/// Most written metric columns and page buffers kept for reuse: a row group's worth.
+const SPARE_FLOATS: usize = 256;
+const SPARE_BYTES: usize = 512;
+
+/// Pages with fewer bytes of data than this are copied into the staging buffer; larger
+/// ones go to the output from where they are.
+const DIRECT: usize = 8 << 10;
+
+/// Staged bytes that are written without waiting for a large page.
+const STAGE: usize = 64 << 10;
+
+/// Writes all of `pieces`, one after the other, in one system call where it can. A few
+/// pieces a call: on Linux, one vectored write of a whole row group's pages (hundreds
+/// of pieces) took three times the system time of the same bytes a page at a time.
+fn write_all_vectored<W: Write>(out: &mut W, pieces: &[&[u8]]) -> std::io::Result<()> {
+    let mut slices: Vec<IoSlice> = pieces.iter().map(|p| IoSlice::new(p)).collect();
+    let mut left = &mut slices[..];
+    IoSlice::advance_slices(&mut left, 0);
+    while !left.is_empty() {
+        match out.write_vectored(left) {
+            Ok(0) => return Err(std::io::ErrorKind::WriteZero.into()),
+            Ok(n) => IoSlice::advance_slices(&mut left, n),
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
+}
+
+/// Page headers, serialized by the crate's [`SerializedPageWriter`] into a sink that
+/// keeps only them: the page's data are shared zeros of its length, since a header
+/// depends only on the sizes, counts and encodings.
+struct Heads(TrackedWrite<HeadSink>);
+
+/// Keeps the first [`HEAD_MAX`] bytes written to it of each page.
+struct HeadSink(Vec<u8>);
+
+/// Longest header this file's pages have (no statistics in pages: a few tens of bytes).
+const HEAD_MAX: usize = 256;
+
+impl Write for HeadSink {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let room = HEAD_MAX.saturating_sub(self.0.len());
+        self.0.extend_from_slice(&buf[..room.min(buf.len())]);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Zeros for [`Heads`]: as long as the largest page of fixed-width values.
+fn zeros(len: usize) -> Bytes {
+    static ZEROS: std::sync::OnceLock<Bytes> = std::sync::OnceLock::new();
+    let z = ZEROS.get_or_init(|| Bytes::from(vec![0u8; 16 * PAGE_ROWS + DICT_MAX as usize * 8]));
+    if len <= z.len() {
+        z.slice(..len)
+    } else {
+        Bytes::from(vec![0u8; len])
+    }
+}
+
+impl Heads {
+    fn new() -> Heads {
+        Heads(TrackedWrite::new(HeadSink(Vec::new())))
+    }
+
+    /// The header of the page that `page` makes of `len` bytes of data.
+    fn of(&mut self, len: usize, page: impl FnOnce(Bytes) -> PageData) -> std::io::Result<Vec<u8>> {
+        self.of_into(len, page, Vec::new())
+    }
+
+    /// [`Self::of`] into a reused buffer.
+    fn of_into(&mut self, len: usize, page: impl FnOnce(Bytes) -> PageData, buf: Vec<u8>) -> std::io::Result<Vec<u8>> {
+        self.0.inner_mut().0 = buf;
+        self.0.inner_mut().0.clear();
+        let spec = SerializedPageWriter::new(&mut self.0)
+            .write_page(CompressedPage::new(page(zeros(len)), len))
+            .map_err(io)?;
+        self.0.flush()?;
+        let mut head = std::mem::take(&mut self.0.inner_mut().0);
+        let n = (spec.bytes_written as usize).checked_sub(len).filter(|&n| n <= head.len());
+        let Some(n) = n else { return Err(std::io::Error::other("a page header longer than expected")) };
+        head.truncate(n);
+        Ok(head)
+    }
+
+    /// The header of a data page of `rows` rows and `len` bytes.
+    fn data(&mut self, len: usize, rows: usize, encoding: Encoding, buf: Vec<u8>) -> std::io::Result<Vec<u8>> {
+        self.of_into(
+            len,
+            |buf| PageData::DataPage {
+                buf,
+                num_values: rows as u32,
+                encoding,
+                def_level_encoding: Encoding::RLE,
+                rep_level_encoding: Encoding::RLE,
+                statistics: None,
+            },
+            buf,
+        )
     }
 }
 
@@ -286,26 +554,55 @@ impl Encoder {
     /// Encodes a chunk's rows as one page per column, when they are enough for a page
     /// and lie in one row group.
     pub fn prepare(&self, t: &Table, out: &mut Prepared) {
+        if let Err(e) = self.try_prepare(t, out) {
+            out.rows = 0;
+            out.error = Some(e);
+        }
+    }
+
+    fn try_prepare(&self, t: &Table, out: &mut Prepared) -> std::io::Result<()> {
         let l = &self.0;
         out.rows = 0;
         let metrics = &t.columns[l.axes.len()..];
         let rows = metrics.first().map_or(0, Vec::len);
-        let (Some(first), Some(last)) = (t.runs.first(), t.runs.last()) else { return };
+        let (Some(first), Some(last)) = (t.runs.first(), t.runs.last()) else { return Ok(()) };
         let (g0, g1) = l.group(first.0);
         if !(PREPARED_MIN..=PAGE_ROWS).contains(&rows) || last.0 + last.1 as u64 > g1 {
-            return;
+            return Ok(());
         }
-        let mut columns = l.columns(g0, g1, rows);
-        let mut pos = 0;
-        for &(row, count) in &t.runs {
-            for c in columns.iter_mut() {
-                c.append(l, row, count as usize, metrics, pos);
+        let mut columns = l.columns(g0, g1, 0);
+        let mut heads = Heads::new();
+        out.pages.clear();
+        for c in columns.iter_mut() {
+            if let Kind::Metric { index, levels, min, max, .. } = c {
+                // The common case, a column without nulls, stays in the table: the
+                // writer takes it as the page's values.
+                let xs = &metrics[*index];
+                if let Some((lo, hi)) = finite_range(xs).filter(|_| cfg!(target_endian = "little")) {
+                    (*min, *max) = (lo, hi);
+                    levels.put_run(1, rows);
+                    let lv = levels.finish();
+                    let len = 4 + lv.len() + 8 * rows;
+                    let mut head = heads.data(len, rows, Encoding::PLAIN, out.spare.pop().unwrap_or_default())?;
+                    head.extend_from_slice(&(lv.len() as u32).to_le_bytes());
+                    head.extend_from_slice(&lv);
+                    out.pages.push(Page { head, body: Body::Table(*index) });
+                    continue;
+                }
             }
-            pos += count as usize;
+            if let Kind::Grid { indices, .. } = c {
+                indices.out = out.spare.pop().unwrap_or_default();
+            }
+            let mut pos = 0;
+            for &(row, count) in &t.runs {
+                c.append(l, row, count as usize, metrics, pos);
+                pos += count as usize;
+            }
+            out.pages.push(c.take_page(&mut heads, rows, out.spare.pop().unwrap_or_default())?);
         }
-        out.pages = columns.iter_mut().map(Kind::take_page).collect();
         out.columns = columns;
         out.rows = rows;
+        Ok(())
     }
 }
 
@@ -339,7 +636,7 @@ impl Layout {
             columns.push(Kind::Metric {
                 index,
                 levels: Hybrid::new(1, 0),
-                values: metric_page(page_rows),
+                values: Vec::new(),
                 nulls: 0,
                 min: f64::INFINITY,
                 max: f64::NEG_INFINITY,
@@ -348,12 +645,12 @@ impl Layout {
         columns
     }
 
-    /// A dictionary column's dictionary page.
-    fn dictionary(&self, kind: &Kind) -> Option<Page> {
-        let Kind::Grid { axis, dict: Some((lo, hi)), .. } = kind else { return None };
-        let a = &self.axes[*axis];
+    /// A dictionary column's dictionary: the values of axis `axis` at indices
+    /// `lo..=hi`, plain, and their count.
+    fn dictionary(&self, axis: usize, (lo, hi): (u64, u64)) -> (Bytes, u32) {
+        let a = &self.axes[axis];
         let mut buf = Vec::new();
-        for i in *lo..=*hi {
+        for i in lo..=hi {
             match a.words.get(i as usize) {
                 Some(w) => {
                     buf.extend_from_slice(&(w.len() as u32).to_le_bytes());
@@ -362,8 +659,7 @@ impl Layout {
                 None => buf.extend_from_slice(&a.value(i as usize).to_le_bytes()),
             }
         }
-        let num_values = (hi - lo + 1) as u32;
-        Some(Page::DictionaryPage { buf: buf.into(), num_values, encoding: Encoding::PLAIN, is_sorted: false })
+        (buf.into(), (hi - lo + 1) as u32)
     }
 }
 
@@ -410,13 +706,133 @@ fn bit_width(size: u64) -> u8 {
 
 impl Group {
     /// Ends the current page of every column.
-    fn flush_page(&mut self) -> std::io::Result<()> {
+    fn flush_page(&mut self, heads: &mut Heads) -> std::io::Result<()> {
         let n = std::mem::take(&mut self.page_rows);
         for col in self.columns.iter_mut() {
-            let (buf, encoding) = col.kind.take_page();
-            col.write_data_page(buf, encoding, n)?;
+            let page = col.kind.take_page(heads, n, Vec::new())?;
+            col.push_data(page);
         }
         Ok(())
+    }
+}
+
+impl Kind {
+    /// The current page of `rows` rows, with its header (in `buf`); the column is
+    /// empty again (its statistics stay).
+    fn take_page(&mut self, heads: &mut Heads, rows: usize, buf: Vec<u8>) -> std::io::Result<Page> {
+        Ok(match self {
+            Kind::Grid { dict: Some(_), indices, .. } => {
+                let body = indices.finish();
+                let mut head = heads.data(1 + body.len(), rows, Encoding::RLE_DICTIONARY, buf)?;
+                head.push(indices.width);
+                Page { head, body: Body::Bytes(body) }
+            }
+            Kind::Grid { dict: None, plain, .. } => {
+                let head = heads.data(plain.len(), rows, Encoding::PLAIN, buf)?;
+                Page { head, body: Body::Bytes(std::mem::take(plain)) }
+            }
+            Kind::Metric { levels, values, .. } => {
+                // Version 1 pages: the levels' length, the levels, the values.
+                let lv = levels.finish();
+                let mut head = heads.data(4 + lv.len() + values.len(), rows, Encoding::PLAIN, buf)?;
+                head.extend_from_slice(&(lv.len() as u32).to_le_bytes());
+                head.extend_from_slice(&lv);
+                Page { head, body: Body::Bytes(std::mem::take(values)) }
+            }
+        })
+    }
+
+    /// Adds the statistics of another page of the same column.
+    fn merge(&mut self, other: &Kind) {
+        match (self, other) {
+            (Kind::Grid { lo, hi, seen, .. }, Kind::Grid { lo: l, hi: h, seen: s, .. }) => {
+                (*lo, *hi) = ((*lo).min(*l), (*hi).max(*h));
+                for (a, b) in seen.iter_mut().zip(s) {
+                    *a |= *b;
+                }
+            }
+            (Kind::Metric { nulls, min, max, .. }, Kind::Metric { nulls: n, min: l, max: h, .. }) => {
+                *nulls += n;
+                (*min, *max) = (min.min(*l), max.max(*h));
+            }
+            _ => {}
+        }
+    }
+}
+
+impl Column {
+    /// Adds a data page.
+    fn push_data(&mut self, page: Page) {
+        self.pages.push(page);
+        self.data_pages += 1;
+    }
+
+    /// What the row group needs to know of the chunk: `rows` rows, `size` bytes from
+    /// file offset `at`, the first data page at `data_at`.
+    fn metadata(
+        &self,
+        descr: parquet::schema::types::ColumnDescPtr,
+        axes: &[Axis],
+        rows: u64,
+        at: u64,
+        data_at: u64,
+        size: u64,
+    ) -> std::io::Result<ColumnChunkMetaData> {
+        let data_pages = self.data_pages;
+        let size = size as i64;
+        let data_page = |encoding| PageEncodingStats { page_type: PageType::DATA_PAGE, encoding, count: data_pages };
+        let (encodings, pages, statistics) = match &self.kind {
+            Kind::Grid { axis, dict, lo, hi, seen, .. } => {
+                let a = &axes[*axis];
+                let statistics: Statistics = if a.words.is_empty() {
+                    let (x, y) = (a.value(*lo as usize), a.value(*hi as usize));
+                    let (min, max) = zero_signs(x.min(y), x.max(y));
+                    ValueStatistics::new(Some(min), Some(max), None, Some(0), false)
+                        .with_backwards_compatible_min_max(true)
+                        .into()
+                } else {
+                    let present = a.words.iter().zip(seen).filter(|w| *w.1).map(|w| *w.0);
+                    let min = present.clone().min().map(ByteArray::from);
+                    let max = present.max().map(ByteArray::from);
+                    ValueStatistics::new(min, max, None, Some(0), false).into()
+                };
+                match dict {
+                    Some(_) => (
+                        vec![Encoding::PLAIN, Encoding::RLE_DICTIONARY],
+                        vec![
+                            PageEncodingStats {
+                                page_type: PageType::DICTIONARY_PAGE,
+                                encoding: Encoding::PLAIN,
+                                count: 1,
+                            },
+                            data_page(Encoding::RLE_DICTIONARY),
+                        ],
+                        statistics,
+                    ),
+                    None => (vec![Encoding::PLAIN], vec![data_page(Encoding::PLAIN)], statistics),
+                }
+            }
+            &Kind::Metric { nulls, min, max, .. } => {
+                let (min, max) = if min <= max { zero_signs(min, max) } else { (f64::NAN, f64::NAN) };
+                let has = min.is_finite();
+                let statistics = ValueStatistics::new(has.then_some(min), has.then_some(max), None, Some(nulls), false)
+                    .with_backwards_compatible_min_max(true)
+                    .into();
+                (vec![Encoding::PLAIN, Encoding::RLE], vec![data_page(Encoding::PLAIN)], statistics)
+            }
+        };
+        ColumnChunkMetaData::builder(descr)
+            .set_compression(Compression::UNCOMPRESSED)
+            .set_encodings(encodings)
+            .set_page_encoding_stats(pages)
+            .set_total_compressed_size(size)
+            .set_total_uncompressed_size(size)
+            .set_num_values(rows as i64)
+            .set_data_page_offset(data_at as i64)
+            .set_dictionary_page_offset(self.dict.then_some(at as i64))
+            .set_statistics(statistics)
+            .build()
+            .map_err(io)
     }
 }
 
@@ -501,166 +917,6 @@ impl Kind {
             }
         }
     }
-
-    /// The current page's data and encoding; the column is empty again (its statistics
-    /// stay).
-    fn take_page(&mut self) -> (Bytes, Encoding) {
-        match self {
-            Kind::Grid { dict: Some(_), indices, .. } => {
-                let mut buf = vec![indices.width];
-                buf.extend_from_slice(&indices.finish());
-                (buf.into(), Encoding::RLE_DICTIONARY)
-            }
-            Kind::Grid { dict: None, plain, .. } => (std::mem::take(plain).into(), Encoding::PLAIN),
-            Kind::Metric { levels, values, .. } => {
-                // Version 1 pages: the levels' length, the levels, the values.
-                let lv = levels.finish();
-                let cap = values.capacity().saturating_sub(LEVEL_ROOM) / 8;
-                let mut page = std::mem::replace(values, metric_page(cap));
-                let head = 4 + lv.len();
-                let buf = if head <= LEVEL_ROOM {
-                    let at = LEVEL_ROOM - head;
-                    page[at..at + 4].copy_from_slice(&(lv.len() as u32).to_le_bytes());
-                    page[at + 4..LEVEL_ROOM].copy_from_slice(&lv);
-                    Bytes::from(page).slice(at..)
-                } else {
-                    let mut buf = Vec::with_capacity(head + page.len() - LEVEL_ROOM);
-                    buf.extend_from_slice(&(lv.len() as u32).to_le_bytes());
-                    buf.extend_from_slice(&lv);
-                    buf.extend_from_slice(&page[LEVEL_ROOM..]);
-                    buf.into()
-                };
-                (buf, Encoding::PLAIN)
-            }
-        }
-    }
-
-    /// Adds the statistics of another page of the same column.
-    fn merge(&mut self, other: &Kind) {
-        match (self, other) {
-            (Kind::Grid { lo, hi, seen, .. }, Kind::Grid { lo: l, hi: h, seen: s, .. }) => {
-                (*lo, *hi) = ((*lo).min(*l), (*hi).max(*h));
-                for (a, b) in seen.iter_mut().zip(s) {
-                    *a |= *b;
-                }
-            }
-            (Kind::Metric { nulls, min, max, .. }, Kind::Metric { nulls: n, min: l, max: h, .. }) => {
-                *nulls += n;
-                (*min, *max) = (min.min(*l), max.max(*h));
-            }
-            _ => {}
-        }
-    }
-}
-
-impl Column {
-    fn new(buf: Vec<u8>, kind: Kind) -> Column {
-        Column { out: TrackedWrite::new(buf), dict_offset: None, data_offset: None, data_pages: 0, kind }
-    }
-
-    /// Writes a page (header and data) to the chunk; returns its offset in the chunk.
-    fn write_page(&mut self, page: Page) -> std::io::Result<u64> {
-        let size = page.buffer().len();
-        let spec = SerializedPageWriter::new(&mut self.out).write_page(CompressedPage::new(page, size)).map_err(io)?;
-        Ok(spec.offset)
-    }
-
-    /// Writes a data page of `rows` rows.
-    fn write_data_page(&mut self, buf: Bytes, encoding: Encoding, rows: usize) -> std::io::Result<()> {
-        let page = Page::DataPage {
-            buf,
-            num_values: rows as u32,
-            encoding,
-            def_level_encoding: Encoding::RLE,
-            rep_level_encoding: Encoding::RLE,
-            statistics: None,
-        };
-        let offset = self.write_page(page)?;
-        self.data_offset.get_or_insert(offset as i64);
-        self.data_pages += 1;
-        Ok(())
-    }
-
-    /// The chunk's bytes and what the row group needs to know of them.
-    fn close(
-        self,
-        descr: parquet::schema::types::ColumnDescPtr,
-        axes: &[Axis],
-        rows: u64,
-    ) -> std::io::Result<(ColumnCloseResult, Vec<u8>)> {
-        let Column { out, dict_offset, data_offset, data_pages, kind } = self;
-        let buf = out.into_inner().map_err(io)?;
-        let size = buf.len() as i64;
-        let data_page = |encoding| PageEncodingStats { page_type: PageType::DATA_PAGE, encoding, count: data_pages };
-        let (encodings, pages, statistics) = match kind {
-            Kind::Grid { axis, dict, lo, hi, seen, .. } => {
-                let a = &axes[axis];
-                let statistics: Statistics = if a.words.is_empty() {
-                    let (x, y) = (a.value(lo as usize), a.value(hi as usize));
-                    let (min, max) = zero_signs(x.min(y), x.max(y));
-                    ValueStatistics::new(Some(min), Some(max), None, Some(0), false)
-                        .with_backwards_compatible_min_max(true)
-                        .into()
-                } else {
-                    let present = a.words.iter().zip(&seen).filter(|w| *w.1).map(|w| *w.0);
-                    let min = present.clone().min().map(ByteArray::from);
-                    let max = present.max().map(ByteArray::from);
-                    ValueStatistics::new(min, max, None, Some(0), false).into()
-                };
-                match dict {
-                    Some(_) => (
-                        vec![Encoding::PLAIN, Encoding::RLE_DICTIONARY],
-                        vec![
-                            PageEncodingStats {
-                                page_type: PageType::DICTIONARY_PAGE,
-                                encoding: Encoding::PLAIN,
-                                count: 1,
-                            },
-                            data_page(Encoding::RLE_DICTIONARY),
-                        ],
-                        statistics,
-                    ),
-                    None => (vec![Encoding::PLAIN], vec![data_page(Encoding::PLAIN)], statistics),
-                }
-            }
-            Kind::Metric { nulls, min, max, .. } => {
-                let (min, max) = if min <= max { zero_signs(min, max) } else { (f64::NAN, f64::NAN) };
-                let has = min.is_finite();
-                let statistics = ValueStatistics::new(has.then_some(min), has.then_some(max), None, Some(nulls), false)
-                    .with_backwards_compatible_min_max(true)
-                    .into();
-                (vec![Encoding::PLAIN, Encoding::RLE], vec![data_page(Encoding::PLAIN)], statistics)
-            }
-        };
-        let metadata = ColumnChunkMetaData::builder(descr)
-            .set_compression(Compression::UNCOMPRESSED)
-            .set_encodings(encodings)
-            .set_page_encoding_stats(pages)
-            .set_total_compressed_size(size)
-            .set_total_uncompressed_size(size)
-            .set_num_values(rows as i64)
-            .set_data_page_offset(data_offset.unwrap_or(0))
-            .set_dictionary_page_offset(dict_offset)
-            .set_statistics(statistics)
-            .build()
-            .map_err(io)?;
-        let close = ColumnCloseResult {
-            bytes_written: size as u64,
-            rows_written: rows,
-            metadata,
-            bloom_filter: None,
-            column_index: None,
-            offset_index: None,
-        };
-        Ok((close, buf))
-    }
-}
-
-/// An empty metric page: room for the levels, and for `rows` values.
-fn metric_page(rows: usize) -> Vec<u8> {
-    let mut page = Vec::with_capacity(LEVEL_ROOM + 8 * rows);
-    page.resize(LEVEL_ROOM, 0);
-    page
 }
 
 /// Parquet's rule for a zero at either end of a range: the minimum is -0 and the
@@ -706,9 +962,12 @@ impl Hybrid {
             v += 1;
             len -= 1;
         }
+        // Eight values from v pack as v·Σ 2^(iw) + Σ i·2^(iw): each is below 2^w, so the
+        // fields do not carry into each other.
+        let w = self.width as u32;
+        let (ones, steps) = (0..8u32).fold((0u128, 0u128), |(o, s), i| (o | 1 << (i * w), s | (i as u128) << (i * w)));
         while len >= 8 {
-            self.group = std::array::from_fn(|i| v + i as u32);
-            self.pack();
+            self.pack_bits(v as u128 * ones + steps);
             v += 8;
             len -= 8;
         }
@@ -741,17 +1000,23 @@ impl Hybrid {
 
     #[inline]
     fn pack(&mut self) {
+        // Eight values of w bits are w bytes, least significant bits first; w is at
+        // most 16 (DICT_MAX), so they fit one u128.
+        let w = self.width as u32;
+        let acc = self.group.iter().enumerate().fold(0u128, |acc, (i, &v)| acc | (v as u128) << (i as u32 * w));
+        self.pending = 0;
+        self.pack_bits(acc);
+    }
+
+    /// A group of eight values, packed into the low `8 * width` bits of `acc`.
+    #[inline]
+    fn pack_bits(&mut self, acc: u128) {
         if self.header.is_none() {
             self.header = Some(self.out.len());
             self.out.push(0);
             self.groups = 0;
         }
-        // Eight values of w bits are w bytes, least significant bits first; w is at
-        // most 16 (DICT_MAX), so they fit one u128.
-        let w = self.width as u32;
-        let acc = self.group.iter().enumerate().fold(0u128, |acc, (i, &v)| acc | (v as u128) << (i as u32 * w));
-        self.out.extend_from_slice(&acc.to_le_bytes()[..w as usize]);
-        self.pending = 0;
+        self.out.extend_from_slice(&acc.to_le_bytes()[..self.width as usize]);
         self.groups += 1;
         // A one-byte header counts at most 63 groups.
         if self.groups == 63 {
@@ -772,28 +1037,6 @@ impl Hybrid {
             self.put(0);
         }
         self.close_packed();
-        let room = self.out.capacity();
-        std::mem::replace(&mut self.out, Vec::with_capacity(room))
-    }
-}
-
-/// A column chunk's bytes, for `append_column`.
-struct Chunk<'a>(&'a [u8]);
-
-impl Length for Chunk<'_> {
-    fn len(&self) -> u64 {
-        self.0.len() as u64
-    }
-}
-
-impl<'a> ChunkReader for Chunk<'a> {
-    type T = &'a [u8];
-
-    fn get_read(&self, start: u64) -> parquet::errors::Result<&'a [u8]> {
-        Ok(&self.0[start as usize..])
-    }
-
-    fn get_bytes(&self, start: u64, length: usize) -> parquet::errors::Result<Bytes> {
-        Ok(Bytes::copy_from_slice(&self.0[start as usize..start as usize + length]))
+        std::mem::take(&mut self.out)
     }
 }
