@@ -97,9 +97,10 @@ fn io(e: parquet::errors::ParquetError) -> std::io::Error {
 }
 
 /// A Parquet file being written, a chunk of rows at a time. The pages are kept as they
-/// come, each column's in a list, and a finished row group goes to the output as one
-/// vectored write of them: no copy into a column chunk buffer, and none through
-/// `append_column`'s 8 kB reads. The crate makes the metadata and the footer.
+/// come, each column's in a list, and a finished row group's pages go to the output
+/// from where they are, a few at each of the chunks that follow: no copy into a column
+/// chunk buffer, and none through `append_column`'s 8 kB reads. The crate makes the
+/// headers, the metadata and the footer.
 pub struct ParquetOut<W: Write + Send> {
     out: W,
     /// Bytes written so far: where the next column chunk starts in the file.
@@ -119,7 +120,15 @@ pub struct ParquetOut<W: Write + Send> {
     spare_bytes: Vec<Vec<u8>>,
     /// Headers and small pages, copied together until a large page or the footer.
     stage: Vec<u8>,
+    /// The last finished row group's pages not written yet, in file order.
+    pending: std::collections::VecDeque<Page>,
+    /// Pending pages written at each chunk.
+    quota: usize,
 }
+
+/// A finished row group's pages are written over this many of the chunks that follow
+/// (a row group has 128 chunks of the closed form's 8192 rows).
+const DRAIN_CHUNKS: usize = 96;
 
 /// What the encoding needs of the sweep: its axes and where its rows lie.
 struct Layout {
@@ -245,6 +254,8 @@ impl<W: Write + Send> ParquetOut<W> {
             spare_floats: Vec::new(),
             spare_bytes: Vec::new(),
             stage,
+            pending: Default::default(),
+            quota: 0,
         })
     }
 
@@ -260,6 +271,7 @@ impl<W: Write + Send> ParquetOut<W> {
         if let Some(e) = prepared.error.take() {
             return Err(e);
         }
+        self.drain(self.quota)?;
         while prepared.spare.len() < SPARE_PER_SLOT {
             let Some(b) = self.spare_bytes.pop() else { break };
             prepared.spare.push(b);
@@ -369,9 +381,6 @@ impl<W: Write + Send> ParquetOut<W> {
             chunks.push(col.metadata(descr, &self.layout.axes, g.rows as u64, at, data_at, size)?);
             at += size;
         }
-        for page in g.columns.iter().flat_map(|c| &c.pages) {
-            self.stage_or_write(page)?;
-        }
         self.at = at;
         let group = RowGroupMetaData::builder(self.descr.clone())
             .set_column_metadata(chunks)
@@ -383,8 +392,21 @@ impl<W: Write + Send> ParquetOut<W> {
             .build()
             .map_err(io)?;
         self.row_groups.push(group);
-        // The buffers go back to the tables and the workers.
-        for page in g.columns.into_iter().flat_map(|c| c.pages) {
+        // The previous row group's last pages go first; this one's are written a few at
+        // each chunk that follows ([`Self::write`]), so that the writer's system time
+        // spreads over the next row group's computing instead of stalling it.
+        self.drain(usize::MAX)?;
+        self.pending.extend(g.columns.into_iter().flat_map(|c| c.pages));
+        self.quota = self.pending.len().div_ceil(DRAIN_CHUNKS);
+        Ok(())
+    }
+
+    /// Writes up to `pages` of the pending pages, and gives their buffers back to the
+    /// tables and the workers.
+    fn drain(&mut self, pages: usize) -> std::io::Result<()> {
+        for _ in 0..pages {
+            let Some(page) = self.pending.pop_front() else { break };
+            self.stage_or_write(&page)?;
             match page.body {
                 Body::Floats(mut v) if self.spare_floats.len() < SPARE_FLOATS => {
                     v.clear();
@@ -421,6 +443,7 @@ impl<W: Write + Send> ParquetOut<W> {
     /// Writes the last row group and the footer, and returns the output.
     pub fn finish(mut self) -> std::io::Result<W> {
         self.finish_group()?;
+        self.drain(usize::MAX)?;
         let props = &self.props;
         let rows = self.row_groups.iter().map(|g| g.num_rows()).sum();
         let file = FileMetaData::new(
@@ -675,16 +698,17 @@ fn covered(row: u64, n: u64, s: u64, c: u64) -> (u64, u64) {
     }
 }
 
-/// The least and greatest of values that are all finite (else `None`), in lanes of
-/// four so that the loop vectorizes.
+/// The least and greatest of values that are all finite (else `None`), in eight lanes
+/// so that the loop vectorizes and no lane waits on the one before.
 fn finite_range(xs: &[f64]) -> Option<(f64, f64)> {
-    let (mut lo, mut hi) = ([f64::INFINITY; 4], [f64::NEG_INFINITY; 4]);
+    const L: usize = 8;
+    let (mut lo, mut hi) = ([f64::INFINITY; L], [f64::NEG_INFINITY; L]);
     // x · 0 is ±0 for a finite x and NaN otherwise.
-    let mut finite = [0.0f64; 4];
-    let chunks = xs.chunks_exact(4);
+    let mut finite = [0.0f64; L];
+    let chunks = xs.chunks_exact(L);
     let rest = chunks.remainder();
     for c in chunks {
-        for k in 0..4 {
+        for k in 0..L {
             lo[k] = if c[k] < lo[k] { c[k] } else { lo[k] };
             hi[k] = if c[k] > hi[k] { c[k] } else { hi[k] };
             finite[k] += c[k] * 0.0;
@@ -1016,7 +1040,11 @@ impl Hybrid {
             self.out.push(0);
             self.groups = 0;
         }
-        self.out.extend_from_slice(&acc.to_le_bytes()[..self.width as usize]);
+        // All sixteen bytes, then the unused ones dropped: a copy of fixed length
+        // inlines, where one of `width` bytes is a call.
+        let keep = self.out.len() + self.width as usize;
+        self.out.extend_from_slice(&acc.to_le_bytes());
+        self.out.truncate(keep);
         self.groups += 1;
         // A one-byte header counts at most 63 groups.
         if self.groups == 63 {

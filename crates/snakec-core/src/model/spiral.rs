@@ -256,13 +256,19 @@ impl TwistParts {
 
 /// [`encapsulating_radius_of`] at one bend and the twists `first..first + out.len()`
 /// of `twists`, into `out`: one sweep row's run, as a tight loop. On a CPU with AVX the
-/// loop takes four points at a time instead of two; the operations are the same (no
-/// fused multiply-adds), so are the bits.
+/// loop takes four points at a time instead of two, with AVX-512 eight; the operations
+/// are the same (no fused multiply-adds), so are the bits.
 pub fn encapsulating_radii_over_twists(b: &BendPart, twists: &TwistParts, first: usize, r: f64, out: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx") {
-        // SAFETY: the CPU has AVX, as just checked.
-        return unsafe { radii_over_twists_avx(b, twists, first, r, out) };
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F, as just checked.
+            return unsafe { radii_over_twists_avx512(b, twists, first, r, out) };
+        }
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX, as just checked.
+            return unsafe { radii_over_twists_avx(b, twists, first, r, out) };
+        }
     }
     radii_over_twists(b, twists, first, r, out)
 }
@@ -270,6 +276,14 @@ pub fn encapsulating_radii_over_twists(b: &BendPart, twists: &TwistParts, first:
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 fn radii_over_twists_avx(b: &BendPart, twists: &TwistParts, first: usize, r: f64, out: &mut [f64]) {
+    radii_over_twists(b, twists, first, r, out)
+}
+
+/// Eight points at a time. A point's square roots and division wait on each other, so
+/// the loop is bound by their latency, and wider vectors carry more points through it.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn radii_over_twists_avx512(b: &BendPart, twists: &TwistParts, first: usize, r: f64, out: &mut [f64]) {
     radii_over_twists(b, twists, first, r, out)
 }
 

@@ -1089,8 +1089,9 @@ impl Plan {
         let mut design = self.base.clone();
         let mut idx = vec![0usize; na];
         let mut vals = vec![0.0f64; na];
-        let mut b = Block::new(na, nm);
-        let mut scratch = vec![0.0f64; BLOCK];
+        // The grid buffers are filled only for a block that needs them (below).
+        let mut b = Block { idx: Vec::new(), vals: Vec::new(), ..Block::new(0, nm) };
+        let mut scratch = vec![0.0f64; if nm == 1 { 0 } else { BLOCK }];
         let mut diags = Vec::new();
         let mut verdicts = Verdicts { each: vec![None; self.gates.len()], all: None };
         let mut moved = !0u64;
@@ -1121,6 +1122,10 @@ impl Plan {
                 }
                 let all_valid = ok && b.valid[r0..r0 + len].iter().all(|&v| v);
                 if grid || !all_valid {
+                    if b.idx.is_empty() {
+                        b.idx.resize(BLOCK * na, 0);
+                        b.vals.resize(BLOCK * na, 0.0);
+                    }
                     for j in 0..len {
                         let (r, i) = (r0 + j, first + j);
                         b.idx[r * na..(r + 1) * na].copy_from_slice(&idx);
