@@ -126,10 +126,6 @@ pub struct ParquetOut<W: Write + Send> {
     quota: usize,
 }
 
-/// A finished row group's pages are written over this many of the chunks that follow
-/// (a row group has 128 chunks of the closed form's 8192 rows).
-const DRAIN_CHUNKS: usize = 96;
-
 /// What the encoding needs of the sweep: its axes and where its rows lie.
 struct Layout {
     axes: Vec<Axis>,
@@ -397,7 +393,9 @@ impl<W: Write + Send> ParquetOut<W> {
         // spreads over the next row group's computing instead of stalling it.
         self.drain(usize::MAX)?;
         self.pending.extend(g.columns.into_iter().flat_map(|c| c.pages));
-        self.quota = self.pending.len().div_ceil(DRAIN_CHUNKS);
+        // Over three quarters of the chunks of a row group.
+        let chunks = self.pending.len() / self.descr.num_columns().max(1);
+        self.quota = self.pending.len().div_ceil((chunks * 3 / 4).max(1));
         Ok(())
     }
 

@@ -1324,6 +1324,7 @@ impl Plan {
         let mut out = Outcome::default();
         self.pipeline(
             range,
+            CSV_CHUNK,
             &|slot: &mut Slot, r| {
                 slot.sink.clear();
                 slot.error = None;
@@ -1359,6 +1360,7 @@ impl Plan {
         let mut out = Outcome::default();
         self.pipeline(
             range,
+            COLUMN_CHUNK,
             &|slot: &mut ColumnSlot<E>, r| {
                 if slot.table.columns.len() != width {
                     slot.table = Table::empty(width);
@@ -1383,12 +1385,13 @@ impl Plan {
     fn pipeline<S: Default + Send>(
         &self,
         range: std::ops::Range<u64>,
+        closed_form: u64,
         fill: &(dyn Fn(&mut S, std::ops::Range<u64>) + Sync),
         drain: &mut (dyn FnMut(&mut S) -> std::io::Result<()> + Send),
         progress: &(dyn Fn(u64) + Sync),
     ) -> std::io::Result<()> {
         const BATCH: usize = 32;
-        let chunk = self.chunk_rows(8192);
+        let chunk = self.chunk_rows(closed_form);
         let batch_rows = chunk * BATCH as u64;
         let batches: Vec<std::ops::Range<u64>> =
             (range.start..range.end).step_by(batch_rows as usize).map(|s| s..(s + batch_rows).min(range.end)).collect();
@@ -1425,6 +1428,14 @@ impl Plan {
         Ok(())
     }
 }
+
+/// Closed-form rows per chunk of CSV: 8192 rows are about half a megabyte of text.
+const CSV_CHUNK: u64 = 8192;
+
+/// Closed-form rows per chunk of columns: fewer, larger chunks cost less per row (a
+/// design to clone, buffers to set up, pages to begin), and a batch of them is one of
+/// the Parquet writer's row groups.
+const COLUMN_CHUNK: u64 = 32768;
 
 /// What a run adds up over its chunks.
 #[derive(Default)]
