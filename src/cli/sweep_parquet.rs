@@ -113,7 +113,7 @@ pub struct ParquetOut<W: Write + Send> {
     heads: Heads,
     /// The last dictionary page of each varied field, with its range of indices: the
     /// next row group usually has the same one.
-    dicts: Vec<Option<((u64, u64), Vec<u8>, Bytes)>>,
+    dicts: Vec<Option<Dict>>,
     /// Written metric columns, back in the tables as they empty ([`ParquetOut::write`]).
     spare_floats: Vec<Vec<f64>>,
     /// Written page buffers, back to the workers through their [`Prepared`].
@@ -124,6 +124,15 @@ pub struct ParquetOut<W: Write + Send> {
     pending: std::collections::VecDeque<Page>,
     /// Pending pages written at each chunk.
     quota: usize,
+}
+
+/// A varied field's dictionary page: the range of indices it holds, its header and
+/// its values.
+#[derive(Clone)]
+struct Dict {
+    range: (u64, u64),
+    head: Vec<u8>,
+    values: Bytes,
 }
 
 /// What the encoding needs of the sweep: its axes and where its rows lie.
@@ -333,9 +342,9 @@ impl<W: Write + Send> ParquetOut<W> {
         for kind in self.layout.columns(g0, g1, PAGE_ROWS) {
             let mut c = Column { pages: Vec::new(), dict: false, data_pages: 0, kind };
             if let Kind::Grid { axis, dict: Some(range), .. } = c.kind {
-                let cached = self.dicts[axis].as_ref().filter(|d| d.0 == range);
+                let cached = self.dicts[axis].as_ref().filter(|d| d.range == range);
                 let (head, values) = match cached {
-                    Some((_, head, values)) => (head.clone(), values.clone()),
+                    Some(d) => (d.head.clone(), d.values.clone()),
                     None => {
                         let (values, count) = self.layout.dictionary(axis, range);
                         let head = self.heads.of(values.len(), |buf| PageData::DictionaryPage {
@@ -344,7 +353,7 @@ impl<W: Write + Send> ParquetOut<W> {
                             encoding: Encoding::PLAIN,
                             is_sorted: false,
                         })?;
-                        self.dicts[axis] = Some((range, head.clone(), values.clone()));
+                        self.dicts[axis] = Some(Dict { range, head: head.clone(), values: values.clone() });
                         (head, values)
                     }
                 };
