@@ -13,9 +13,10 @@
 //! the indices, run-length encoded where they repeat (the outer axes) and bit-packed
 //! where they count (the innermost), without hashing a value. Metrics are plain pages.
 //! A row group holds the valid rows of 2²⁰ grid points; chunks arrive from
-//! [`Plan::run_columns`] in row order and are encoded as they come, so a row group is
-//! the most that is held in memory. The parquet crate writes the page headers and the
-//! footer.
+//! [`Plan::run_columns`] in row order and are encoded as they come, and a finished row
+//! group is written while the next one fills, so two row groups are the most that is
+//! held in memory. The parquet crate serializes the page headers, builds the metadata
+//! and writes the footer.
 
 use arrow_schema::{DataType, Field, Schema};
 use bytes::Bytes;
