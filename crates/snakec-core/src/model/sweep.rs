@@ -1089,8 +1089,9 @@ impl Plan {
         let mut design = self.base.clone();
         let mut idx = vec![0usize; na];
         let mut vals = vec![0.0f64; na];
-        let mut b = Block::new(na, nm);
-        let mut scratch = vec![0.0f64; BLOCK];
+        // The grid buffers are filled only for a block that needs them (below).
+        let mut b = Block { idx: Vec::new(), vals: Vec::new(), ..Block::new(0, nm) };
+        let mut scratch = vec![0.0f64; if nm == 1 { 0 } else { BLOCK }];
         let mut diags = Vec::new();
         let mut verdicts = Verdicts { each: vec![None; self.gates.len()], all: None };
         let mut moved = !0u64;
@@ -1121,6 +1122,10 @@ impl Plan {
                 }
                 let all_valid = ok && b.valid[r0..r0 + len].iter().all(|&v| v);
                 if grid || !all_valid {
+                    if b.idx.is_empty() {
+                        b.idx.resize(BLOCK * na, 0);
+                        b.vals.resize(BLOCK * na, 0.0);
+                    }
                     for j in 0..len {
                         let (r, i) = (r0 + j, first + j);
                         b.idx[r * na..(r + 1) * na].copy_from_slice(&idx);
@@ -1319,6 +1324,7 @@ impl Plan {
         let mut out = Outcome::default();
         self.pipeline(
             range,
+            CSV_CHUNK,
             &|slot: &mut Slot, r| {
                 slot.sink.clear();
                 slot.error = None;
@@ -1354,6 +1360,7 @@ impl Plan {
         let mut out = Outcome::default();
         self.pipeline(
             range,
+            COLUMN_CHUNK,
             &|slot: &mut ColumnSlot<E>, r| {
                 if slot.table.columns.len() != width {
                     slot.table = Table::empty(width);
@@ -1378,12 +1385,13 @@ impl Plan {
     fn pipeline<S: Default + Send>(
         &self,
         range: std::ops::Range<u64>,
+        closed_form: u64,
         fill: &(dyn Fn(&mut S, std::ops::Range<u64>) + Sync),
         drain: &mut (dyn FnMut(&mut S) -> std::io::Result<()> + Send),
         progress: &(dyn Fn(u64) + Sync),
     ) -> std::io::Result<()> {
         const BATCH: usize = 32;
-        let chunk = self.chunk_rows(8192);
+        let chunk = self.chunk_rows(closed_form);
         let batch_rows = chunk * BATCH as u64;
         let batches: Vec<std::ops::Range<u64>> =
             (range.start..range.end).step_by(batch_rows as usize).map(|s| s..(s + batch_rows).min(range.end)).collect();
@@ -1420,6 +1428,14 @@ impl Plan {
         Ok(())
     }
 }
+
+/// Closed-form rows per chunk of CSV: 8192 rows are about half a megabyte of text.
+const CSV_CHUNK: u64 = 8192;
+
+/// Closed-form rows per chunk of columns: fewer, larger chunks cost less per row (a
+/// design to clone, buffers to set up, pages to begin), and a batch of them is one of
+/// the Parquet writer's row groups.
+const COLUMN_CHUNK: u64 = 32768;
 
 /// What a run adds up over its chunks.
 #[derive(Default)]
