@@ -40,6 +40,12 @@ timed() {
   rm -f "$log"
 }
 echo "spiral6 encapsulating radius, bend step ${BEND_STEP}deg × twist step ${TWIST_STEP}deg, $(nproc) cores"
+# Each output is timed as a fresh file: replacing an existing one adds the file
+# system's own cost (ext4 writes the new file out before a rename over an old one,
+# about 1.4 s for 1 GB), which belongs to the disk, not to the sweep. sync first, so
+# the last run's write-back does not land in this one.
+rm -f "$OUT/snakec.parquet" "$OUT/snakec.csv"
+sync
 timed "snakec -> Parquet" "$S" "${ARGS[@]}" -o "$OUT/snakec.parquet"
 timed "snakec -> CSV" "$S" "${ARGS[@]}" -o "$OUT/snakec.csv"
 rm -f "$OUT/snakec.csv"

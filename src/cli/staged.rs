@@ -1,8 +1,8 @@
 //! An output file that appears whole or not at all: it is written to a temporary
-//! sibling and renamed to the target at the end (an old target removed just before),
-//! so an error (a full disk, a target that is a folder) leaves no half-written file
-//! behind. Targets that are not regular files, such as `/dev/null` or a pipe, are
-//! written directly: they cannot be renamed over and keep nothing anyway.
+//! sibling and renamed over the target at the end, so an error (a full disk, a target
+//! that is a folder) leaves no half-written file behind. Targets that are not regular
+//! files, such as `/dev/null` or a pipe, are written directly: they cannot be renamed
+//! over and keep nothing anyway.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
@@ -31,12 +31,6 @@ impl Staged {
     /// Puts the finished file in place (the caller has flushed and closed it).
     pub fn commit(mut self) -> std::io::Result<()> {
         if let Some(t) = self.temp.take() {
-            // A rename over an existing file makes ext4 write the new file's data to
-            // disk first (`auto_da_alloc`): 1.4 s for a 1 GB sweep. Removing the old
-            // file first skips that; a folder stays, and the rename below refuses it.
-            if std::fs::symlink_metadata(&self.target).is_ok_and(|m| !m.is_dir()) {
-                let _ = std::fs::remove_file(&self.target);
-            }
             if let Err(e) = std::fs::rename(&t, &self.target) {
                 let _ = std::fs::remove_file(&t);
                 return Err(e);
