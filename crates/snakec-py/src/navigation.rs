@@ -49,6 +49,8 @@ impl Env {
         let settings = NavSettings {
             elements: task.elements.unwrap_or(sim.body_points),
             steps_per_period: task.steps_per_period.unwrap_or(sim.steps_per_period),
+            gauss_nodes: None,
+            restart_steps: sim.restart_steps,
             target_radius: task.target_radius,
             time_limit: task.time_limit,
             w1: task.w1,

@@ -393,6 +393,8 @@ pub struct Simulation {
     pub inertia: Inertia,
     pub friction_law: FrictionLaw,
     pub periods: usize,
+    /// The navigation environment's graded restart at each period start (0: none).
+    pub restart_steps: usize,
 }
 
 words! {

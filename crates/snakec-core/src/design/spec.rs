@@ -364,6 +364,7 @@ const SIMULATION: &[Field] = &[
     f("inertia", Ty::Enum(Inertia::WORDS), Def(r#""full""#), "`full` integrates the COM dynamics with inertia (Froude number); `quasi-static` drops inertia."),
     f("friction_law", Ty::Enum(FrictionLaw::WORDS), Def(r#""hu""#), "`hu`: eq 4.7 as written, each direction's μ acting on its own velocity component (Hu et al. 2009). `max-dissipation`: the anisotropic Coulomb law of maximum dissipation, whose force lies on the friction ellipse; MuJoCo's elliptic cone applies it, so it is the law to compare the exported MJCF with."),
     f("periods", Ty::Int { min: 1, max: 1_000_000 }, Def("10"), "Periods to simulate by default."),
+    f("restart_steps", Ty::Int { min: 0, max: 20 }, Def("0"), "Navigation environment, full inertia: k ≥ 1 restarts the integrator at every period start, where the drive's rate jumps (a new bias ramp, a flip of the wave), and splits the period's first step into k steps dt/2^(k−1), dt/2^(k−1), dt/2^(k−2), …, dt/2 (backward Euler, then variable-step BDF2) to resolve the quick relaxation that follows. 0: BDF2 runs through the jump, with an error of first order in dt there."),
 ];
 
 const EXPORT: &[Field] = &[

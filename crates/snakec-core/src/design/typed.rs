@@ -291,6 +291,7 @@ pub fn extract(tree: C, diags: &mut Vec<Diagnostic>) -> Option<Design> {
         inertia: Inertia::parse(sim.str("inertia")).unwrap_or(Inertia::Full),
         friction_law: FrictionLaw::parse(sim.str("friction_law")).unwrap_or(FrictionLaw::Hu),
         periods: sim.int("periods"),
+        restart_steps: sim.int("restart_steps"),
     };
     let ex = root.sub("export")?;
     let export = Export {

@@ -21,6 +21,9 @@
 //! - state (eq 4.12): (ΔX, ΔY, Δθ, b_a1 of the last two steps, b_a2 of the last two);
 //! - reward (eq 4.13–4.14) with w1 = −0.15, w2 = −1, R_g = 50 (§4.2.3);
 //! - the episode ends when the COM comes within 0.03 m of the target or after 150 s;
+//! - at each period start the drive's rate jumps (the new bias ramp, a flip of c); with
+//!   `restart_steps` ≥ 1 the simulator restarts there with a graded first step
+//!   ([`NavSettings::restart_steps`]), which removes BDF2's first-order error at the jump;
 //! - the back-step map f(a) = (b_a1, b_a2, −c) (§4.2.3).
 
 use super::serpentine::{self, DesignCurvature, Params, PressureCoupling, PressureLaw, Serpentine, SimSnapshot, State};
@@ -37,6 +40,17 @@ pub struct NavSettings {
     pub elements: usize,
     /// Simulator steps per period (replaces the design's `simulation.steps_per_period`).
     pub steps_per_period: usize,
+    /// Gauss–Legendre nodes per piece of constant curvature, in place of `elements`
+    /// equal elements ([`serpentine::with_gauss`]); `None`: equal elements.
+    pub gauss_nodes: Option<usize>,
+    /// k ≥ 1: at every period start, where the drive's rate jumps (the bias ramp's
+    /// slope changes, and a flip of c reverses the wave's), the full-inertia integrator
+    /// restarts and the period's first step becomes k steps dt/2ᵏ⁻¹, dt/2ᵏ⁻¹, dt/2ᵏ⁻²,
+    /// …, dt/2 (backward Euler, then variable-step BDF2), which resolve the quick
+    /// relaxation of the COM velocity after the jump. 0: BDF2 runs through the jump,
+    /// which costs an error of first order in dt there (replaces the design's
+    /// `simulation.restart_steps`).
+    pub restart_steps: usize,
     /// ε of eq 4.13, m.
     pub target_radius: f64,
     /// Episode limit, s.
@@ -52,7 +66,12 @@ impl NavSettings {
     /// `snakec simulate` runs): what `snakec navigate` and `evaluate` use as the plant.
     pub fn for_design(d: &crate::design::Design) -> NavSettings {
         let sim = &d.simulation;
-        NavSettings { elements: sim.body_points, steps_per_period: sim.steps_per_period, ..NavSettings::default() }
+        NavSettings {
+            elements: sim.body_points,
+            steps_per_period: sim.steps_per_period,
+            restart_steps: sim.restart_steps,
+            ..NavSettings::default()
+        }
     }
 }
 
@@ -85,6 +104,8 @@ impl Default for NavSettings {
         NavSettings {
             elements: 125,
             steps_per_period: 100,
+            gauss_nodes: None,
+            restart_steps: 0,
             target_radius: 0.03,
             time_limit: 150.0,
             w1: -0.15,
@@ -335,11 +356,14 @@ impl NavEnv {
             return Err(format!("{}: the design has no pressure drive", d.name));
         };
         let drive = drive.clone();
-        // The task's resolution replaces the design's; everything else is the design's.
-        let mut at_resolution = d.clone();
-        at_resolution.simulation.body_points = settings.elements;
-        let sim = serpentine::for_design(&at_resolution, inst.airpaths.as_ref())
-            .ok_or_else(|| format!("{}: the design has no air-path map to turn pressures into curvature", d.name))?;
+        // The task's resolution and scheme replace the design's; everything else is the
+        // design's.
+        let sim = match settings.gauss_nodes {
+            Some(nodes) => serpentine::with_gauss(d, inst.airpaths.as_ref(), nodes),
+            None => serpentine::with_elements(d, inst.airpaths.as_ref(), settings.elements),
+        };
+        let sim =
+            sim.ok_or_else(|| format!("{}: the design has no air-path map to turn pressures into curvature", d.name))?;
         let headroom = d.firmware.as_ref().and_then(|f| f.max_pressure).map_or(f64::INFINITY, |m| m - drive.amplitude);
         let max_bias = (0.5 * drive.amplitude).min(headroom).max(0.0);
         let DesignCurvature::Pressure(pn) = &sim.curvature else {
@@ -531,8 +555,20 @@ impl NavEnv {
         let dt = self.period() / self.settings.steps_per_period as f64;
         let mut success = false;
         if !self.done {
-            for _ in 0..self.settings.steps_per_period {
-                self.sim.step(dt);
+            let first = match self.settings.restart_steps.min(20) {
+                0 => vec![dt],
+                k => {
+                    // The drive's rate jumps here: restart the multistep history and
+                    // resolve the quick relaxation that follows with a graded first step.
+                    self.sim.restart();
+                    self.sim.variable_steps = true;
+                    let base = dt / f64::from(1u32 << (k - 1));
+                    std::iter::once(base).chain((0..k - 1).map(|j| base * f64::from(1u32 << j))).collect()
+                }
+            };
+            let rest = std::iter::repeat_n(dt, self.settings.steps_per_period.saturating_sub(1));
+            for h in first.into_iter().chain(rest) {
+                self.sim.step(h);
                 seen(&self.sim.state);
                 if self.distance() <= self.settings.target_radius {
                     success = true;

@@ -22,7 +22,16 @@
 //! Numerics, with their orders of accuracy:
 //! - space: N equal elements; κ is averaged exactly over each element (so the
 //!   piecewise-constant curvature of a pneumatic snake is integrated exactly), and the
-//!   body integrals use the midpoint rule — second order in 1/N;
+//!   body integrals use the midpoint rule — second order in 1/N. Alternatively
+//!   ([`Serpentine::on_pieces`], [`with_gauss`]) a pneumatic body as its pieces of
+//!   constant curvature: each an exact arc (closed-form position and shape velocity at
+//!   any arclength), its integrals by Gauss–Legendre nodes. The shape integrals are then
+//!   exact, and the friction converges spectrally while the slip stays away from zero
+//!   along the body; where it passes near zero (slow sliding, turning gaits) the
+//!   regularised unit vector turns within δ, the integrand is nearly a kink, and a few
+//!   nodes per piece do no better than equal elements (on the §4.2.3 robot, 3 nodes per
+//!   segment misjudge a held turn by a few per cent, so the environment keeps equal
+//!   elements);
 //! - friction: the unit vector û = u/√(|u|² + δ²) and the Heaviside of eq 4.7 are
 //!   regularised over δ = 10⁻³ L/T (a test shows the result does not depend on δ);
 //! - quasi-static: at each stage time the 3×3 force/torque balance is solved by Newton
@@ -30,7 +39,13 @@
 //!   dt for a smooth drive;
 //! - full inertia: BDF2 (implicit, second order in dt, started by one backward-Euler
 //!   step) on the COM velocity and angular momentum, solved by the same Newton; both
-//!   are stable however stiff the regularised friction is.
+//!   are stable however stiff the regularised friction is. The COM velocity relaxes to
+//!   the friction balance within milliseconds, so where the drive's rate jumps (the
+//!   navigation environment's period starts) it all but jumps too, and a multistep
+//!   formula straddling that costs an error of first order in dt. [`Serpentine::restart`]
+//!   forgets the history there, and with `variable_steps` BDF2 takes steps of changing
+//!   size (the variable-step coefficients, [`Bdf2`]), so that a graded first step can
+//!   resolve the relaxation.
 
 use super::airpath::delta_p;
 use crate::design::{Body, ChamberPos, Design, FrictionLaw, Inertia, WaveKind};
@@ -205,6 +220,35 @@ impl PressureCoupling {
         PressureCoupling { paths, c }
     }
 
+    /// The same coupling on the body's pieces of constant curvature instead of equal
+    /// elements: each segment (half-module) is one row, each link a zero row. Returns
+    /// the coupling and the pieces' lengths, tail first, each with whether it is a link.
+    pub fn on_pieces(
+        layout: &[ChamberPos],
+        chamber_paths: &[Vec<usize>],
+        paths: usize,
+        module_length: f64,
+        link_length: f64,
+        k_b: f64,
+    ) -> (Self, Vec<(f64, bool)>) {
+        let segs = layout.iter().map(|c| c.segment + 1).max().unwrap_or(1);
+        let (mut c, mut lengths) = (Vec::new(), Vec::new());
+        for (m, row) in chamber_paths.iter().enumerate() {
+            if m > 0 && link_length > 0.0 {
+                c.extend(std::iter::repeat_n(0.0, paths));
+                lengths.push((link_length, true));
+            }
+            for j in 0..segs {
+                for path in 0..paths {
+                    let unit = delta_p(layout, row, j, |k| if k == path + 1 { 1.0 } else { 0.0 });
+                    c.push(-k_b * unit);
+                }
+                lengths.push((module_length / segs as f64, false));
+            }
+        }
+        (PressureCoupling { paths, c }, lengths)
+    }
+
     /// The same body with K_b multiplied by f (κ is linear in K_b).
     pub fn scaled(&self, f: f64) -> PressureCoupling {
         PressureCoupling { paths: self.paths, c: self.c.iter().map(|c| c * f).collect() }
@@ -300,6 +344,20 @@ struct Shape {
     /// ∫|r|² ds and ∫ r × w ds (per unit line density).
     inertia: f64,
     j_shape: f64,
+    /// Quadrature weight of each node times g, on [`Pieces`]; empty on equal elements,
+    /// whose weight ds is applied once to the sums (so their bits stay as they were).
+    gw: Vec<f64>,
+}
+
+/// The body as pieces of constant curvature (a pneumatic body's segments and links),
+/// each integrated by Gauss–Legendre nodes: the shape there is closed-form arcs, so
+/// the only quadrature error left is that of the smooth friction integrand.
+#[derive(Clone, Debug)]
+struct Pieces {
+    /// Piece lengths, tail first.
+    len: Vec<f64>,
+    /// Each piece's Gauss–Legendre nodes on (0, 1), increasing, and their weights (sum 1).
+    rule: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
 /// Everything a [`Serpentine`] carries from one step to the next (the shape is
@@ -316,8 +374,13 @@ pub struct SimSnapshot {
 pub struct Serpentine<C: Curvature> {
     pub params: Params,
     pub curvature: C,
+    /// Body points: equal elements, or the Gauss nodes of all pieces.
     pub elements: usize,
     pub state: State,
+    /// Constant-curvature pieces with Gauss nodes, instead of equal elements.
+    pieces: Option<Pieces>,
+    /// Scratch for the pieces' arcs.
+    arcs: ArcSeries,
     kappa: Vec<f64>,
     kdot: Vec<f64>,
     shape: Shape,
@@ -330,6 +393,9 @@ pub struct Serpentine<C: Curvature> {
     prev_step: Option<Prev>,
     /// Newton iterations so far (for diagnostics and benchmarks).
     pub newton_iterations: u64,
+    /// Full inertia: after a change of step size, BDF2 with the variable-step
+    /// coefficients instead of a backward-Euler restart.
+    pub variable_steps: bool,
 }
 
 /// The inertia terms added to the friction balance.
@@ -760,12 +826,20 @@ mod x86 {
 /// The body sums of [`Balance`] without the factor ds: net force (x, y), torque, then the
 /// Jacobian row by row, with `law(a_t, a_n)` the local friction of [`local_friction`].
 /// Element i adds into lane i % LANES; a last, partial group is masked.
+/// On [`Pieces`] (`WEIGHTED`), `law`'s g carries each node's weight.
 #[inline(always)]
-fn body_sums<V: Vector>(sh: &Shape, z: [f64; 3], law: impl Fn(V, V) -> [V; 6]) -> [f64; 12] {
+fn body_sums<V: Vector, const WEIGHTED: bool>(
+    sh: &Shape,
+    z: [f64; 3],
+    g: f64,
+    law: impl Fn(V, V, V) -> [V; 6],
+) -> [f64; 12] {
     let n = sh.rx.len();
     let mut acc = [V::splat(0.0); 12];
     let (z0, z1, z2) = (V::splat(z[0]), V::splat(z[1]), V::splat(z[2]));
+    let gs = V::splat(g);
     for base in (0..n).step_by(LANES) {
+        let g = if WEIGHTED { V::load(&sh.gw, base) } else { gs };
         let (rx, ry) = (V::load(&sh.rx, base), V::load(&sh.ry, base));
         // u = V + Ω r^⊥ + w, r^⊥ = (−ry, rx).
         let ux = z0 - z2 * ry + V::load(&sh.wx, base);
@@ -773,7 +847,7 @@ fn body_sums<V: Vector>(sh: &Shape, z: [f64; 3], law: impl Fn(V, V) -> [V; 6]) -
         let (c, s) = (V::load(&sh.ct, base), V::load(&sh.st, base));
         let at = ux * c + uy * s;
         let an = -ux * s + uy * c;
-        let [ft, fnn, dft_dat, dft_dan, dfn_dat, dfn_dan] = law(at, an);
+        let [ft, fnn, dft_dat, dft_dan, dfn_dat, dfn_dan] = law(g, at, an);
         // Back to body-frame xy: f = ft·t + fn·n, t = (c, s), n = (−s, c).
         let fx = ft * c - fnn * s;
         let fy = ft * s + fnn * c;
@@ -829,19 +903,36 @@ struct Balance {
 impl<C: Curvature> Serpentine<C> {
     pub fn new(params: Params, curvature: C, elements: usize) -> Self {
         let n = elements.max(2);
+        Self::build(params, curvature, n, None)
+    }
+
+    /// A body of pieces of constant curvature with `lengths` (tail first), piece j
+    /// integrated by `nodes[j]` Gauss–Legendre nodes; `curvature` fills one κ per piece.
+    pub fn on_pieces(params: Params, curvature: C, lengths: Vec<f64>, nodes: &[usize]) -> Self {
+        assert_eq!(lengths.len(), nodes.len(), "one node count per piece");
+        let rule: Vec<_> = nodes.iter().map(|&n| gauss_legendre(n.max(1))).collect();
+        let n = rule.iter().map(|r| r.0.len()).sum();
+        Self::build(params, curvature, n, Some(Pieces { len: lengths, rule }))
+    }
+
+    fn build(params: Params, curvature: C, n: usize, pieces: Option<Pieces>) -> Self {
+        let k = pieces.as_ref().map_or(n, |p| p.len.len());
         let mut s = Serpentine {
             params,
             curvature,
             elements: n,
             state: State::default(),
-            kappa: vec![0.0; n],
-            kdot: vec![0.0; n],
+            pieces,
+            arcs: ArcSeries::default(),
+            kappa: vec![0.0; k],
+            kdot: vec![0.0; k],
             shape: Shape::default(),
             delta: params.delta_rel * params.length / params.period,
             qs_cache: None,
             prev_z: None,
             prev_step: None,
             newton_iterations: 0,
+            variable_steps: false,
         };
         s.reset(0.0, 0.0, 0.0, 0.0);
         s
@@ -856,6 +947,13 @@ impl<C: Curvature> Serpentine<C> {
         self.update_shape(t);
         let omega = -self.shape.j_shape / self.shape.inertia;
         self.state = State { t, x, y, heading, vb: [0.0; 2], omega, ang_mom: 0.0 };
+    }
+
+    /// Forgets the multistep history, so that the next full-inertia step starts afresh
+    /// (backward Euler): call where the drive's rate jumps, which a multistep formula
+    /// would smear over the steps that straddle it.
+    pub fn restart(&mut self) {
+        self.prev_step = None;
     }
 
     /// Forgets cached solutions; call after changing the curvature field in place.
@@ -900,6 +998,9 @@ impl<C: Curvature> Serpentine<C> {
 
     /// Computes the body-frame shape at time t (eq 4.4–4.5 with I₀).
     fn update_shape(&mut self, t: f64) {
+        if self.pieces.is_some() {
+            return self.update_shape_pieces(t);
+        }
         let n = self.elements;
         let ds = self.ds();
         self.curvature.fill(t, &mut self.kappa, &mut self.kdot);
@@ -970,6 +1071,108 @@ impl<C: Curvature> Serpentine<C> {
         sh.j_shape = js;
     }
 
+    /// [`Self::update_shape`] on [`Pieces`]: θ is linear along each piece, so the
+    /// position and the shape velocity at every node are closed-form arcs (see
+    /// [`ArcSeries`]), exact but for rounding; the means, the inertia and J_shape are
+    /// the nodes' weighted sums, the same quadrature as the friction's.
+    fn update_shape_pieces(&mut self, t: f64) {
+        let Some(pc) = self.pieces.as_ref() else { return };
+        let n = self.elements;
+        self.curvature.fill(t, &mut self.kappa, &mut self.kdot);
+        let sh = &mut self.shape;
+        for v in [&mut sh.th, &mut sh.ct, &mut sh.st, &mut sh.rx, &mut sh.ry, &mut sh.wx, &mut sh.wy, &mut sh.gw] {
+            v.resize(n, 0.0);
+        }
+        // y = κσ at each node and at each piece's end, then the arc integrals there.
+        let arcs = &mut self.arcs;
+        arcs.y.clear();
+        for (j, &l) in pc.len.iter().enumerate() {
+            let kl = self.kappa[j] * l;
+            let start = arcs.y.len();
+            arcs.y.extend(pc.rule[j].0.iter().map(|&x| kl * x));
+            arcs.y.push(kl);
+            if kl.abs() > ArcSeries::Y_MAX {
+                arcs.exact.push(start..arcs.y.len());
+            }
+        }
+        arcs.evaluate();
+        let length: f64 = pc.len.iter().sum();
+        // Mean tangent angle and its rate, exactly: θ is linear on each piece.
+        let (mut th0, mut thd0, mut mean, mut meand) = (0.0, 0.0, 0.0, 0.0);
+        for (j, &l) in pc.len.iter().enumerate() {
+            mean += l * (th0 + 0.5 * l * self.kappa[j]);
+            meand += l * (thd0 + 0.5 * l * self.kdot[j]);
+            th0 += l * self.kappa[j];
+            thd0 += l * self.kdot[j];
+        }
+        let (mean, meand) = (mean / length, meand / length);
+        // Walk the pieces from the tail with angles about the mean: X and W (the shape
+        // velocity I₀[(θ_t − mean) X_s^⊥] before its mean is removed) at each node.
+        // With M₀ = ∫₀^σ e^{iκσ'} dσ' and M₁ = ∫₀^σ σ' e^{iκσ'} dσ':
+        // X(σ) = X₀ + e^{iθ₀}·M₀, W(σ) = W₀ + i·e^{iθ₀}·(θ_t0·M₀ + κ_t·M₁).
+        let (mut th0, mut thd0) = (-mean, -meand);
+        let (mut x0, mut y0, mut wx0, mut wy0) = (0.0, 0.0, 0.0, 0.0);
+        let (mut mx, mut my, mut mwx, mut mwy) = (0.0, 0.0, 0.0, 0.0);
+        let g = self.params.gravity;
+        let (mut a, mut i) = (0, 0);
+        for (j, &l) in pc.len.iter().enumerate() {
+            let (k, kd) = (self.kappa[j], self.kdot[j]);
+            let (sa, ca) = sin_cos(th0);
+            let (xs, ws) = &pc.rule[j];
+            let nodes = xs.len();
+            for q in 0..=nodes {
+                let (y, sig) = (arcs.y[a], l * if q < nodes { xs[q] } else { 1.0 });
+                let m0 = [sig * arcs.a[a], sig * y * arcs.b[a]];
+                let m1 = [sig * sig * arcs.c[a], sig * sig * y * arcs.d[a]];
+                let (ex, ey) = (ca * m0[0] - sa * m0[1], sa * m0[0] + ca * m0[1]);
+                let w = [thd0 * m0[0] + kd * m1[0], thd0 * m0[1] + kd * m1[1]];
+                // i·e^{iθ₀}·w = (−Im, Re) of e^{iθ₀}·w.
+                let (wx, wy) = (-(sa * w[0] + ca * w[1]), ca * w[0] - sa * w[1]);
+                // e^{iy} = 1 + iy·∫₀¹ e^{iyu} du.
+                let (cy, sy) = (1.0 - y * y * arcs.b[a], y * arcs.a[a]);
+                a += 1;
+                if q == nodes {
+                    x0 += ex;
+                    y0 += ey;
+                    wx0 += wx;
+                    wy0 += wy;
+                    break;
+                }
+                let wgt = l * ws[q];
+                sh.th[i] = th0 + k * sig;
+                sh.ct[i] = ca * cy - sa * sy;
+                sh.st[i] = sa * cy + ca * sy;
+                sh.rx[i] = x0 + ex;
+                sh.ry[i] = y0 + ey;
+                sh.wx[i] = wx0 + wx;
+                sh.wy[i] = wy0 + wy;
+                sh.gw[i] = wgt;
+                mx += wgt * sh.rx[i];
+                my += wgt * sh.ry[i];
+                mwx += wgt * sh.wx[i];
+                mwy += wgt * sh.wy[i];
+                i += 1;
+            }
+            th0 += k * l;
+            thd0 += kd * l;
+        }
+        let inv = 1.0 / length;
+        let (mx, my, mwx, mwy) = (mx * inv, my * inv, mwx * inv, mwy * inv);
+        let (mut inertia, mut js) = (0.0, 0.0);
+        for i in 0..n {
+            sh.rx[i] -= mx;
+            sh.ry[i] -= my;
+            sh.wx[i] -= mwx;
+            sh.wy[i] -= mwy;
+            let wgt = sh.gw[i];
+            inertia += wgt * (sh.rx[i] * sh.rx[i] + sh.ry[i] * sh.ry[i]);
+            js += wgt * (sh.rx[i] * sh.wy[i] - sh.ry[i] * sh.wx[i]);
+            sh.gw[i] = g * wgt;
+        }
+        sh.inertia = inertia;
+        sh.j_shape = js;
+    }
+
     /// Net friction force and torque (per unit line density) for body-frame COM velocity
     /// (vx, vy) and rotation rate om, with the analytic Jacobian. The same bits on every
     /// x86-64, with or without AVX (see [`Vector`]).
@@ -991,30 +1194,43 @@ impl<C: Curvature> Serpentine<C> {
 
     #[inline(always)]
     fn balance_in<V: Vector>(&self, z: [f64; 3]) -> Balance {
+        if self.pieces.is_some() {
+            let s = self.balance_sums::<V, true>(z);
+            return Balance {
+                f: [s[0], s[1], s[2]],
+                jac: [[s[3], s[4], s[5]], [s[6], s[7], s[8]], [s[9], s[10], s[11]]],
+            };
+        }
+        let ds = self.ds();
+        let s = self.balance_sums::<V, false>(z).map(|v| ds * v);
+        Balance { f: [s[0], s[1], s[2]], jac: [[s[3], s[4], s[5]], [s[6], s[7], s[8]], [s[9], s[10], s[11]]] }
+    }
+
+    /// The body sums of [`Self::balance_in`] (without ds on equal elements).
+    #[inline(always)]
+    fn balance_sums<V: Vector, const WEIGHTED: bool>(&self, z: [f64; 3]) -> [f64; 12] {
         let p = &self.params;
         let d2 = V::splat(self.delta * self.delta);
-        let (g, zero) = (V::splat(p.gravity), V::splat(0.0));
+        let zero = V::splat(0.0);
         let (mu_f, mu_b, mu_t) = (V::splat(p.mu_f), V::splat(p.mu_b), V::splat(p.mu_t));
+        let (sh, g) = (&self.shape, p.gravity);
         // One loop per (law, symmetry) pair, so that no branch is left in the element loop.
-        let sums = match (p.law, p.mu_f == p.mu_b) {
-            (FrictionLaw::Hu, true) => {
-                body_sums(&self.shape, z, |at, an| local_friction(FrictionLaw::Hu, g, mu_f, zero, mu_t, at, an, d2))
-            }
-            (FrictionLaw::Hu, false) => body_sums(&self.shape, z, |at, an| {
+        match (p.law, p.mu_f == p.mu_b) {
+            (FrictionLaw::Hu, true) => body_sums::<V, WEIGHTED>(sh, z, g, |g, at, an| {
+                local_friction(FrictionLaw::Hu, g, mu_f, zero, mu_t, at, an, d2)
+            }),
+            (FrictionLaw::Hu, false) => body_sums::<V, WEIGHTED>(sh, z, g, |g, at, an| {
                 let (mu_l, dmu_l) = heaviside_mu(mu_f, mu_b, at, d2);
                 local_friction(FrictionLaw::Hu, g, mu_l, dmu_l, mu_t, at, an, d2)
             }),
             (FrictionLaw::MaxDissipation, sym) => {
                 let d2_law = d2 * V::splat(p.mu_f.min(p.mu_b).min(p.mu_t).powi(2));
-                body_sums(&self.shape, z, |at, an| {
+                body_sums::<V, WEIGHTED>(sh, z, g, |g, at, an| {
                     let (mu_l, dmu_l) = if sym { (mu_f, zero) } else { heaviside_mu(mu_f, mu_b, at, d2) };
                     local_friction(FrictionLaw::MaxDissipation, g, mu_l, dmu_l, mu_t, at, an, d2_law)
                 })
             }
-        };
-        let ds = self.ds();
-        let s = sums.map(|v| ds * v);
-        Balance { f: [s[0], s[1], s[2]], jac: [[s[3], s[4], s[5]], [s[6], s[7], s[8]], [s[9], s[10], s[11]]] }
+        }
     }
 
     /// Solves R(z) = inertia terms − friction = 0 for z = (Vbx, Vby, Ω) by damped Newton.
@@ -1147,28 +1363,41 @@ impl<C: Curvature> Serpentine<C> {
         let t1 = s0.t + dt;
         let (sn0, cs0) = s0.heading.sin_cos();
         let v0 = rot(cs0, sn0, s0.vb);
-        let prev = self.prev_step.filter(|p| (p.dt - dt).abs() <= 1e-12 * dt);
+        // ω = dt / (the step behind): 1 for equal steps, where the coefficients below
+        // are BDF2's 3, 4, 1 and 2dt exactly.
+        let omega = self.prev_step.and_then(|p| {
+            if (p.dt - dt).abs() <= 1e-12 * dt {
+                Some(1.0)
+            } else {
+                self.variable_steps.then_some(dt / p.dt)
+            }
+        });
         self.update_shape(t1);
         self.qs_cache = None;
-        self.state = match prev {
-            // BDF2 once a step of the same size is behind us (second order).
-            Some(p) => {
-                let guess = [2.0 * v0[0] - p.v[0], 2.0 * v0[1] - p.v[1], 2.0 * s0.omega - p.omega];
-                let w = self.solve_bdf2(guess, dt, &s0, v0, &p);
-                let heading = (4.0 * s0.heading - p.heading + 2.0 * dt * w[2]) / 3.0;
+        self.state = match (self.prev_step, omega) {
+            // BDF2 once a step is behind us (second order).
+            (Some(p), Some(om)) => {
+                let guess = if om == 1.0 {
+                    [2.0 * v0[0] - p.v[0], 2.0 * v0[1] - p.v[1], 2.0 * s0.omega - p.omega]
+                } else {
+                    [v0[0] + om * (v0[0] - p.v[0]), v0[1] + om * (v0[1] - p.v[1]), s0.omega + om * (s0.omega - p.omega)]
+                };
+                let c = Bdf2::new(om, dt);
+                let w = self.solve_bdf2(guess, &c, &s0, v0, &p);
+                let heading = c.advance(s0.heading, p.heading, w[2]);
                 let (sn, cs) = heading.sin_cos();
                 State {
                     t: t1,
-                    x: (4.0 * s0.x - p.x + 2.0 * dt * w[0]) / 3.0,
-                    y: (4.0 * s0.y - p.y + 2.0 * dt * w[1]) / 3.0,
+                    x: c.advance(s0.x, p.x, w[0]),
+                    y: c.advance(s0.y, p.y, w[1]),
                     heading,
                     vb: rot(cs, -sn, [w[0], w[1]]),
                     omega: w[2],
                     ang_mom: self.shape.inertia * w[2] + self.shape.j_shape,
                 }
             }
-            // Backward Euler to start (and after a change of step).
-            None => {
+            // Backward Euler to start (and after a change of step or a restart).
+            _ => {
                 let cur = [s0.vb[0], s0.vb[1], s0.omega];
                 let guess = match self.prev_z {
                     Some(p) => [2.0 * cur[0] - p[0], 2.0 * cur[1] - p[1], 2.0 * cur[2] - p[2]],
@@ -1195,24 +1424,25 @@ impl<C: Curvature> Serpentine<C> {
 
     /// One BDF2 step in the lab frame: solves for w = (V₁, Ω₁) with
     /// m(3V₁ − 4V₀ + V₋₁)/(2dt) = R(θ₁)F_b, (3J₁ − 4J₀ + J₋₁)/(2dt) = τ,
-    /// θ₁ = (4θ₀ − θ₋₁ + 2dt·Ω₁)/3, by damped Newton with the analytic Jacobian.
+    /// θ₁ = (4θ₀ − θ₋₁ + 2dt·Ω₁)/3 (with equal steps; [`Bdf2`] in general), by damped
+    /// Newton with the analytic Jacobian.
     // Matrix entries read best as j[i][k], as in the equations.
     #[allow(clippy::needless_range_loop)]
-    fn solve_bdf2(&mut self, w: [f64; 3], h: f64, s0: &State, v0: [f64; 2], p: &Prev) -> [f64; 3] {
+    fn solve_bdf2(&mut self, w: [f64; 3], c: &Bdf2, s0: &State, v0: [f64; 2], p: &Prev) -> [f64; 3] {
         let m = self.params.length;
         let (inertia, js) = (self.shape.inertia, self.shape.j_shape);
-        let ct = 2.0 * h / 3.0;
+        let ct = c.h2 / c.a1;
         let eval = |this: &Self, w: &[f64; 3]| -> ([f64; 3], [[f64; 3]; 3]) {
-            let th = (4.0 * s0.heading - p.heading + 2.0 * h * w[2]) / 3.0;
+            let th = c.advance(s0.heading, p.heading, w[2]);
             let (sn, cs) = th.sin_cos();
             let vb = rot(cs, -sn, [w[0], w[1]]);
             let b = this.balance([vb[0], vb[1], w[2]]);
             let fl = rot(cs, sn, [b.f[0], b.f[1]]);
             let mut r = [0.0; 3];
             for k in 0..2 {
-                r[k] = m * (3.0 * w[k] - 4.0 * v0[k] + p.v[k]) / (2.0 * h) - fl[k];
+                r[k] = m * c.difference(w[k], v0[k], p.v[k]) / c.h2 - fl[k];
             }
-            r[2] = (3.0 * (inertia * w[2] + js) - 4.0 * s0.ang_mom + p.ang_mom) / (2.0 * h) - b.f[2];
+            r[2] = c.difference(inertia * w[2] + js, s0.ang_mom, p.ang_mom) / c.h2 - b.f[2];
             // R·M·Rᵀ for the velocity block.
             let mv = [[b.jac[0][0], b.jac[0][1]], [b.jac[1][0], b.jac[1][1]]];
             let rm = |i: usize, j: usize| -> f64 {
@@ -1237,13 +1467,13 @@ impl<C: Curvature> Serpentine<C> {
             let mut j = [[0.0; 3]; 3];
             for i in 0..2 {
                 for k in 0..2 {
-                    j[i][k] = -rmrt(i, k) + if i == k { 3.0 * m / (2.0 * h) } else { 0.0 };
+                    j[i][k] = -rmrt(i, k) + if i == k { c.a1 * m / c.h2 } else { 0.0 };
                 }
                 j[i][2] = -(mo[i] + ct * dg_dth[i]);
             }
             j[2][0] = -tvr[0];
             j[2][1] = -tvr[1];
-            j[2][2] = 3.0 * inertia / (2.0 * h) - (b.jac[2][2] + ct * dt_dth);
+            j[2][2] = c.a1 * inertia / c.h2 - (b.jac[2][2] + ct * dt_dth);
             (r, j)
         };
         self.damped_newton(w, eval).0
@@ -1323,6 +1553,141 @@ impl<C: Curvature> Serpentine<C> {
         let b = self.balance(z);
         (b.f, b.jac)
     }
+}
+
+/// The coefficients of a BDF2 step of h after a step of h/ω: the derivative at the
+/// new time is (a1·y₁ − a0·y₀ + am·y₋₁)/h2 with a1 = 1 + 2ω, a0 = (1 + ω)², am = ω²,
+/// h2 = (1 + ω)h. With ω = 1 these are 3, 4, 1 and 2h exactly, so equal steps round
+/// as the fixed-step formula did.
+struct Bdf2 {
+    a1: f64,
+    a0: f64,
+    am: f64,
+    h2: f64,
+}
+
+impl Bdf2 {
+    fn new(omega: f64, h: f64) -> Bdf2 {
+        Bdf2 { a1: 1.0 + 2.0 * omega, a0: (1.0 + omega) * (1.0 + omega), am: omega * omega, h2: (1.0 + omega) * h }
+    }
+
+    /// h2 times the derivative at the new time.
+    fn difference(&self, y1: f64, y0: f64, ym: f64) -> f64 {
+        self.a1 * y1 - self.a0 * y0 + self.am * ym
+    }
+
+    /// y₁ from y₀, y₋₁ and its derivative at the new time.
+    fn advance(&self, y0: f64, ym: f64, rate: f64) -> f64 {
+        (self.a0 * y0 - self.am * ym + self.h2 * rate) / self.a1
+    }
+}
+
+/// The integrals ∫₀¹ e^{iyu} du = a + i·y·b and ∫₀¹ u·e^{iyu} du = c + i·y·d of many
+/// y at once (the arcs of [`Serpentine::update_shape_pieces`]): a, b, c, d are even in
+/// y, so their Taylor series in y² (terms (−1)ⁿ/(2n+1)!, (−1)ⁿ/(2n+2)!,
+/// (−1)ⁿ/((2n)!(2n+2)), (−1)ⁿ/((2n+1)!(2n+3))) have no cancellation at small y, and
+/// with 13 terms their remainder is below 10⁻¹⁹ for |y| ≤ [`Self::Y_MAX`]; the loops
+/// over the y have no dependence, so they vectorise. Beyond Y_MAX, [`Self::exact`].
+#[derive(Clone, Debug, Default)]
+struct ArcSeries {
+    y: Vec<f64>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+    /// Ranges of y of pieces beyond Y_MAX, for [`Self::exact`]; emptied by `evaluate`.
+    exact: Vec<std::ops::Range<usize>>,
+}
+
+/// Terms of [`ArcSeries`].
+const ARC_TERMS: usize = 13;
+const ARC_SERIES: [[f64; ARC_TERMS]; 4] = arc_series();
+
+const fn arc_series() -> [[f64; ARC_TERMS]; 4] {
+    let mut out = [[0.0; ARC_TERMS]; 4];
+    let (mut n, mut fact_even, mut sign) = (0, 1.0, 1.0);
+    while n < ARC_TERMS {
+        // fact_even = (2n)!.
+        let m = 2.0 * n as f64;
+        let fact_odd = fact_even * (m + 1.0);
+        out[0][n] = sign / fact_odd;
+        out[1][n] = sign / (fact_odd * (m + 2.0));
+        out[2][n] = sign / (fact_even * (m + 2.0));
+        out[3][n] = sign / (fact_odd * (m + 3.0));
+        fact_even = fact_odd * (m + 2.0);
+        sign = -sign;
+        n += 1;
+    }
+    out
+}
+
+impl ArcSeries {
+    /// Largest |y| of the series.
+    const Y_MAX: f64 = 2.0;
+
+    /// a, b, c, d of every y by the series.
+    fn evaluate(&mut self) {
+        let n = self.y.len();
+        for (out, coef) in [&mut self.a, &mut self.b, &mut self.c, &mut self.d].into_iter().zip(&ARC_SERIES) {
+            out.resize(n, 0.0);
+            for (o, &y) in out.iter_mut().zip(&self.y) {
+                let y2 = y * y;
+                let mut acc = coef[ARC_TERMS - 1];
+                for &k in coef[..ARC_TERMS - 1].iter().rev() {
+                    acc = acc * y2 + k;
+                }
+                *o = acc;
+            }
+        }
+        for r in std::mem::take(&mut self.exact) {
+            for i in r {
+                self.exact(i);
+            }
+        }
+    }
+
+    /// Entry i by the closed forms where |y| ≥ 1 (below, the series is exact).
+    fn exact(&mut self, i: usize) {
+        let y = self.y[i];
+        if y.abs() < 1.0 {
+            return;
+        }
+        let (sy, cy) = sin_cos(y);
+        let iy = 1.0 / y;
+        let iy2 = iy * iy;
+        self.a[i] = sy * iy;
+        self.b[i] = (1.0 - cy) * iy2;
+        self.c[i] = (cy + y * sy - 1.0) * iy2;
+        self.d[i] = (sy - y * cy) * iy2 * iy;
+    }
+}
+
+/// Gauss–Legendre nodes on (0, 1), increasing, and their weights (summing to 1): the
+/// roots of P_n by Newton from Tricomi's estimate, to rounding.
+fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let (mut x, mut w) = (vec![0.0; n], vec![0.0; n]);
+    for i in 0..n {
+        let mut r = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        let mut dp = 1.0;
+        for _ in 0..100 {
+            // P_n(r) and P_n'(r) by the three-term recurrence.
+            let (mut p0, mut p1) = (1.0, r);
+            for k in 2..=n {
+                let kf = k as f64;
+                (p0, p1) = (p1, ((2.0 * kf - 1.0) * r * p1 - (kf - 1.0) * p0) / kf);
+            }
+            dp = n as f64 * (r * p1 - p0) / (r * r - 1.0);
+            let dr = p1 / dp;
+            r -= dr;
+            if dr.abs() < 1e-16 {
+                break;
+            }
+        }
+        // Roots come largest first; (1 − r)/2 on (0, 1) increases with i.
+        x[i] = 0.5 * (1.0 - r);
+        w[i] = 1.0 / ((1.0 - r * r) * dp * dp);
+    }
+    (x, w)
 }
 
 /// Solves the 3×3 system a·x = b by Gaussian elimination with partial pivoting.
@@ -1469,6 +1834,36 @@ pub fn with_elements(
         _ => return None,
     };
     Some(Serpentine::new(params, curvature, n))
+}
+
+/// [`for_design`] on the body's pieces of constant curvature: `nodes` Gauss–Legendre
+/// nodes per segment and ⌈nodes/3⌉ per link (a link is short and straight; one node
+/// there moves the §4.2.3 robot's pose by well under the segments' error). `None`
+/// unless the body is driven by pressures (a curvature wave is not piecewise constant).
+pub fn with_gauss(
+    d: &Design,
+    map: Option<&super::airpath::AirPathMap>,
+    nodes: usize,
+) -> Option<Serpentine<DesignCurvature>> {
+    let Body::Planar(p) = &d.body else { return None };
+    let params = params_for(d)?;
+    if !matches!(d.waveform.kind, WaveKind::PiecewiseLinear | WaveKind::Sinusoidal) {
+        return None;
+    }
+    let Some(super::airpath::AirPathMap::Planar(map)) = map else { return None };
+    let drive = super::waveform::PressureDrive::planar(&d.waveform, p.paths)?;
+    let rows: Vec<Vec<usize>> = map.modules.iter().map(|m| m.chamber_paths.clone()).collect();
+    let (coupling, lengths) =
+        PressureCoupling::on_pieces(&map.layout, &rows, p.paths, p.module_length, p.link_length, p.k_b);
+    let counts: Vec<usize> = lengths.iter().map(|&(_, link)| if link { nodes.div_ceil(3) } else { nodes }).collect();
+    let lengths = lengths.into_iter().map(|(l, _)| l).collect();
+    let f: PressureLaw = Box::new(move |t, pr, pd| {
+        for k in 0..pr.len() {
+            pr[k] = drive.pressure(k + 1, t);
+            pd[k] = drive.rate(k + 1, t);
+        }
+    });
+    Some(Serpentine::on_pieces(params, DesignCurvature::Pressure(Pneumatic { coupling, drive: f }), lengths, &counts))
 }
 
 /// Runs a planar design for its `simulation.periods` and summarizes the motion (`None`
@@ -1684,6 +2079,175 @@ mod tests {
         for (e, &ke) in k.iter().enumerate().take(41) {
             assert!((ke - expect(e)).abs() < 1e-9, "element {e}: {ke} vs {}", expect(e));
         }
+    }
+
+    /// A two-module pneumatic body (the layout and routing above, L = 164 mm) on equal
+    /// elements or on its pieces with `nodes` Gauss nodes, with steady pressures whose
+    /// rates are not zero, so that the shape velocity counts too.
+    fn two_modules(elements: Option<usize>, nodes: usize, inertia: Inertia) -> Serpentine<Pneumatic<PressureLaw>> {
+        let layout = [
+            ChamberPos { side: Side::Left, segment: 0 },
+            ChamberPos { side: Side::Left, segment: 1 },
+            ChamberPos { side: Side::Right, segment: 0 },
+            ChamberPos { side: Side::Right, segment: 1 },
+        ];
+        let rows = vec![vec![3, 2, 1, 4], vec![2, 1, 4, 3]];
+        let kb = 0.058e-3;
+        let p = Params { length: 0.164, ..params((1.0, 1.0, 1.5), inertia) };
+        let drive: PressureLaw = Box::new(|t, pr, pd| {
+            for k in 0..4 {
+                let ph = TAU * (t + k as f64 / 4.0);
+                pr[k] = 200e3 * (1.0 + ph.sin());
+                pd[k] = 200e3 * TAU * ph.cos();
+            }
+        });
+        match elements {
+            Some(n) => {
+                let coupling = PressureCoupling::new(&layout, &rows, 4, 0.080, 0.004, kb, n);
+                Serpentine::new(p, Pneumatic { coupling, drive }, n)
+            }
+            None => {
+                let (coupling, pieces) = PressureCoupling::on_pieces(&layout, &rows, 4, 0.080, 0.004, kb);
+                let counts: Vec<usize> = pieces.iter().map(|_| nodes).collect();
+                let lengths = pieces.iter().map(|&(l, _)| l).collect();
+                Serpentine::on_pieces(p, Pneumatic { coupling, drive }, lengths, &counts)
+            }
+        }
+    }
+
+    #[test]
+    fn gauss_legendre_integrates_polynomials_to_degree_2n_minus_1() {
+        for n in 1..=10 {
+            let (x, w) = gauss_legendre(n);
+            assert!(x.windows(2).all(|p| p[0] < p[1]) && x[0] > 0.0 && x[n - 1] < 1.0);
+            for k in 0..2 * n {
+                let q: f64 = x.iter().zip(&w).map(|(x, w)| w * x.powi(k as i32)).sum();
+                assert!((q - 1.0 / (k as f64 + 1.0)).abs() < 1e-14, "n {n}, x^{k}: {q}");
+            }
+        }
+    }
+
+    #[test]
+    fn arc_series_is_the_closed_forms_and_the_limit() {
+        // ∫₀¹ e^{iyu} du = (e^{iy} − 1)/(iy) and ∫₀¹ u e^{iyu} du = (e^{iy}(1 − iy) − 1)/y².
+        let ys = [-2.0, -1.3, -0.4, 0.05, 0.7, 1.0, 1.9, 2.0];
+        let mut arcs = ArcSeries { y: ys.to_vec(), ..ArcSeries::default() };
+        arcs.evaluate();
+        for (i, &y) in ys.iter().enumerate() {
+            let (s, c) = (y.sin(), y.cos());
+            let m0 = [s / y, (1.0 - c) / y];
+            let m1 = [(c + y * s - 1.0) / (y * y), (s - y * c) / (y * y)];
+            let tol = 1e-15 / (y * y).min(1.0);
+            assert!((arcs.a[i] - m0[0]).abs() < tol && (y * arcs.b[i] - m0[1]).abs() < tol, "y {y}");
+            assert!((arcs.c[i] - m1[0]).abs() < tol && (y * arcs.d[i] - m1[1]).abs() < tol, "y {y}");
+        }
+        // Beyond the series' range the closed forms take over; at y → 0 the limits
+        // 1, 1/2, 1/2, 1/3 of a, b, c, d.
+        let mut far = ArcSeries { y: vec![3.5, 1e-9], ..ArcSeries::default() };
+        far.exact.push(0..1);
+        far.evaluate();
+        assert!((far.a[0] - 3.5f64.sin() / 3.5).abs() < 1e-15);
+        assert!((far.d[0] - (3.5f64.sin() - 3.5 * 3.5f64.cos()) / 3.5f64.powi(3)).abs() < 1e-15);
+        let lim = [far.a[1], far.b[1], far.c[1], far.d[1]];
+        assert!(lim.iter().zip([1.0, 0.5, 0.5, 1.0 / 3.0]).all(|(v, w)| (v - w).abs() < 1e-15), "{lim:?}");
+    }
+
+    #[test]
+    fn arcs_converge_to_fine_equal_elements() {
+        // The same body on its pieces with Gauss nodes and on 3280 elements of 0.05 mm
+        // (second order, so within ~1e-7 of the limit).
+        let mut fine = two_modules(Some(3280), 0, Inertia::QuasiStatic);
+        let t = 0.23;
+        let (fs, ts) = (9.81 * 0.164, 9.81 * 0.164 * 0.05);
+        let off = |a: [f64; 3], b: [f64; 3]| {
+            ((a[0] - b[0]).abs() / fs).max((a[1] - b[1]).abs() / fs).max((a[2] - b[2]).abs() / ts)
+        };
+        // Sliding well away from zero slip everywhere, the friction integrand is smooth
+        // on each piece: Gauss converges spectrally (8 and 16 nodes agree to 1e-10).
+        let z = [0.3, 0.05, 0.5];
+        let (ff, jf) = fine.friction_and_jacobian(t, z);
+        let at = |n: usize| two_modules(None, n, Inertia::QuasiStatic).friction_and_jacobian(t, z);
+        let ((f4, _), (f8, j8), (f16, _)) = (at(4), at(8), at(16));
+        assert!(off(f16, f8) < 1e-10, "{f8:?} {f16:?}");
+        assert!(off(f8, ff) < 1e-6 && off(f4, ff) < 1e-5, "{f4:?} {f8:?} vs {ff:?}");
+        for r in 0..3 {
+            let s = jf[r].iter().map(|v| v.abs()).fold(0.0, f64::max);
+            assert!((0..3).all(|c| (j8[r][c] - jf[r][c]).abs() < 1e-5 * s), "{:?} vs {:?}", j8[r], jf[r]);
+        }
+        // Slow sliding, where the slip passes near zero somewhere along the body (the
+        // regularised unit vector turns within δ): slower, but to the same limit.
+        let z = [0.011, -0.004, 0.09];
+        let (ff, _) = fine.friction_and_jacobian(t, z);
+        let (f32, _) = two_modules(None, 32, Inertia::QuasiStatic).friction_and_jacobian(t, z);
+        assert!(off(f32, ff) < 1e-4, "{f32:?} vs {ff:?}");
+        // The shape integrals are exact arcs: 4 nodes meet the fine elements' limit.
+        let arcs = two_modules(None, 4, Inertia::QuasiStatic);
+        assert_eq!(arcs.elements, 5 * 4);
+        // Both at t = 0, where the arcs body was reset.
+        fine.friction_and_jacobian(0.0, z);
+        let (sa, sf) = (&arcs.shape, &fine.shape);
+        assert!((sa.inertia / sf.inertia - 1.0).abs() < 1e-6, "I {} vs {}", sa.inertia, sf.inertia);
+        assert!((sa.j_shape / sf.j_shape - 1.0).abs() < 1e-5, "Js {} vs {}", sa.j_shape, sf.j_shape);
+        // Zero weighted mean position and angle.
+        let w: Vec<f64> = sa.gw.iter().map(|g| g / 9.81).collect();
+        let mean = |v: &[f64]| v.iter().zip(&w).map(|(a, b)| a * b).sum::<f64>() / 0.164;
+        assert!(mean(&sa.rx).abs() < 1e-15 && mean(&sa.ry).abs() < 1e-15 && mean(&sa.th).abs() < 1e-15);
+    }
+
+    #[test]
+    fn arcs_jacobian_and_vector_bits() {
+        let mut sim = two_modules(None, 3, Inertia::QuasiStatic);
+        let z = [0.02, -0.01, 0.3];
+        let (_, jac) = sim.friction_and_jacobian(0.41, z);
+        for c in 0..3 {
+            let h = 1e-7;
+            let (mut zp, mut zm) = (z, z);
+            zp[c] += h;
+            zm[c] -= h;
+            let (fp, _) = sim.friction_and_jacobian(0.41, zp);
+            let (fm, _) = sim.friction_and_jacobian(0.41, zm);
+            for r in 0..3 {
+                let fd = (fp[r] - fm[r]) / (2.0 * h);
+                assert!((fd - jac[r][c]).abs() <= 1e-5 * (1.0 + fd.abs()), "J[{r}][{c}] = {} vs fd {fd}", jac[r][c]);
+            }
+        }
+        // 15 nodes: the last lane group is partial.
+        let bits = |b: Balance| [b.f, b.jac[0], b.jac[1], b.jac[2]].map(|r| r.map(f64::to_bits));
+        let want = bits(sim.balance_in::<Plain>(z));
+        assert_eq!(bits(sim.balance_in::<V4>(z)), want);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor has AVX.
+            assert_eq!(bits(unsafe { sim.balance_avx(z) }), want);
+        }
+    }
+
+    #[test]
+    fn variable_step_bdf2_is_second_order() {
+        // Full inertia on a smooth drive, steps alternating h and h/2 (ω = 1/2 and 2)
+        // after a restart: halving h must cut the error about fourfold.
+        let run = |pairs: usize, variable: bool| {
+            let mut sim = two_modules(None, 3, Inertia::Full);
+            sim.variable_steps = variable;
+            let h = 1.0 / (1.5 * pairs as f64);
+            for _ in 0..pairs {
+                sim.step(h);
+                sim.step(0.5 * h);
+            }
+            sim.state
+        };
+        let reference = {
+            let mut sim = two_modules(None, 3, Inertia::Full);
+            sim.run(6000, 1.0 / 6000.0);
+            sim.state
+        };
+        let err = |s: State| ((s.x - reference.x).powi(2) + (s.y - reference.y).powi(2)).sqrt();
+        let (e1, e2, e3) = (err(run(20, true)), err(run(40, true)), err(run(80, true)));
+        assert!(e1 / e2 > 3.0 && e2 / e3 > 3.0, "errors {e1:e}, {e2:e}, {e3:e}");
+        // Without the variable-step formula every change of step restarts with backward
+        // Euler: first order.
+        let (b2, b3) = (err(run(40, false)), err(run(80, false)));
+        assert!(b2 / b3 < 2.5 && b3 > 3.0 * e3, "restarting: {b2:e}, {b3:e}");
     }
 
     #[test]
