@@ -3,9 +3,11 @@ native environment against the straightforward NumPy port in bench/nav_env_numpy
 
 1. Same trajectory: both play the same random actions from the same start, and the
    observations must agree (to 1e-9 m over the compared periods).
-2. Speed, one step = one drive period: the NumPy port (one environment), one native
-   environment, and the native batch of 64 (the vector environment's engine, on all
-   cores, GIL released).
+2. Speed, one step = one drive period: the NumPy port (one environment, 125 × 100 without
+   restart, the scheme it ports), one native environment at that resolution and at the
+   design's (nav2023: 125 × 60 with a restart at each period start), and the native
+   batch of 64 at the design's (the vector environment's engine, on all cores, GIL
+   released).
 
 Run with the project's venv: .venv-validators/bin/python bench/nav_env.py
 """
@@ -30,8 +32,14 @@ def actions(n, seed=0):
     return np.random.default_rng(seed).uniform(-1, 1, (n, 3))
 
 
+#: The port's scheme: BDF2 through the period starts.
+PORTED = {"simulation.restart_steps": 0}
+
+
 def same_trajectory(periods: int, elements: int, steps: int) -> float:
-    env = gym.make("snakec/Navigation-v0", target=(3.0, 3.0), elements=elements, steps_per_period=steps).unwrapped
+    env = gym.make(
+        "snakec/Navigation-v0", target=(3.0, 3.0), elements=elements, steps_per_period=steps, overrides=PORTED
+    ).unwrapped
     env.reset(seed=0)
     ref = NumpyNavEnv(elements, steps)
     ref.reset((3.0, 3.0))
@@ -53,7 +61,7 @@ def rate(step, n) -> float:
 
 
 def main():
-    elements, steps = 125, 100  # the design's [simulation], the environment's default
+    elements, steps = 125, 100  # the NumPy port's resolution (nav2023's before the restart)
     worst = same_trajectory(10, elements, steps)
     print(f"same trajectory over 10 periods: largest difference {worst:.2e}")
     assert worst < 1e-9, worst
@@ -62,6 +70,12 @@ def main():
     ref = NumpyNavEnv(elements, steps)
     ref.reset((3.0, 3.0))
     numpy_rate = rate(lambda i: ref.step(acts[i, 0] * ref.max_bias, acts[i, 1] * ref.max_bias, acts[i, 2]), 5)
+
+    env = gym.make(
+        "snakec/Navigation-v0", target=(3.0, 3.0), elements=elements, steps_per_period=steps, overrides=PORTED
+    ).unwrapped
+    env.reset(seed=0)
+    ported = rate(lambda i: env.step(acts[i % 200]), 100)
 
     env = gym.make("snakec/Navigation-v0", target=(3.0, 3.0)).unwrapped
     env.reset(seed=0)
@@ -74,6 +88,7 @@ def main():
     vec = batch * rate(lambda i: venv.step(ba), 10)
 
     print(f"NumPy port, 1 env:        {numpy_rate:10.1f} steps/s")
+    print(f"snakec, 1 env, 125x100:   {ported:10.1f} steps/s  ({ported / numpy_rate:.0f}x)")
     print(f"snakec, 1 env:            {single:10.1f} steps/s  ({single / numpy_rate:.0f}x)")
     print(f"snakec, batch {batch} ({os.cpu_count()} cores): {vec:10.1f} steps/s  ({vec / numpy_rate:.0f}x)")
 

@@ -34,9 +34,10 @@ fn navigate_reaches_the_fixed_target_and_its_files_agree() {
     let last = r.last().unwrap();
     assert!((last[1].powi(2) + (last[2] - 0.5).powi(2)).sqrt() <= 0.03);
     assert!((last[0] - json["time_s"].as_f64().unwrap()).abs() < 1e-9);
-    // One row per simulator step of the design's 100 per period, plus the start.
+    // One row per simulator step, plus the start: the design's 60 per period, the first
+    // split into its restart_steps = 3, so 62.
     let steps = json["steps"].as_u64().unwrap() as usize;
-    assert!(r.len() > 100 * (steps - 1) + 1 && r.len() <= 100 * steps + 1);
+    assert!(r.len() > 62 * (steps - 1) + 1 && r.len() <= 62 * steps + 1, "{} rows, {steps} steps", r.len());
     // v_avg = ΔL₀/t_ep, and the biases are fractions of b_m.
     assert!((json["v_avg_m_per_s"].as_f64().unwrap() - 0.5 / last[0]).abs() < 1e-8);
     assert!(r.iter().all(|x| x[4].abs() <= 1.0 && x[5].abs() <= 1.0 && x[6].abs() == 1.0));

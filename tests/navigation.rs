@@ -1,6 +1,7 @@
 //! The §4.2.2 navigation environment, built from designs/nav2023.toml (the §4.2.3
 //! robot): the regression pin against the environment that hard-coded that robot, which
-//! designs it refuses, that c = +1 plays the design's own simulation, and the
+//! designs it refuses, that c = +1 plays the design's own simulation, that the design's
+//! resolution is accurate against a converged one, and the
 //! dissertation's claims through it: steering by bias (§3.2.4), pressure amplitude
 //! (§3.2.3), c reversal (eq 4.9) and approximate reversibility (eq 4.2, §4.2.3).
 
@@ -123,8 +124,10 @@ fn designs_that_cannot_navigate_are_refused() {
 fn c_plus_one_without_bias_is_the_designs_own_simulation() {
     // The environment's pressures are the design's drive, so an unbiased c = +1 episode
     // is the run `snakec simulate` makes (same elements and steps).
+    // Without the restart at period starts, which `snakec simulate` has no reason for.
     let inst = load("designs/nav2023.toml", &[]);
-    let mut env = NavEnv::from_instance(&inst, NavSettings::default()).unwrap();
+    let settings = NavSettings { restart_steps: 0, ..NavSettings::for_design(&inst.design) };
+    let mut env = NavEnv::from_instance(&inst, settings).unwrap();
     env.reset([10.0, 10.0]);
     for _ in 0..3 {
         env.step(Action { b1: 0.0, b2: 0.0, c: 1.0 });
@@ -132,6 +135,68 @@ fn c_plus_one_without_bias_is_the_designs_own_simulation() {
     let mut sim = serpentine::for_design(&inst.design, inst.airpaths.as_ref()).unwrap();
     let end = *simulate(&mut sim, 3, inst.design.simulation.steps_per_period).samples.last().unwrap();
     assert_eq!(env.pose(), [end.x, end.y, end.heading]);
+}
+
+/// Seeded random actions (xorshift), the same on every platform.
+fn random_actions(n: usize, bm: f64, seed: u64) -> Vec<Action> {
+    let mut s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+    let mut u = || {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    (0..n).map(|_| Action { b1: bm * u(), b2: bm * u(), c: u() }).collect()
+}
+
+/// The design's resolution (125 elements, 60 steps per period, a graded restart at each
+/// period start) against a reference converged in space and time (250 elements, 400
+/// steps, restart: within 0.6 mm of 10 Gauss nodes per segment × 1600 steps): after 40
+/// periods of random actions (4 seeds) the pose is within 5 mm, closer than the 125 ×
+/// 100 without restart used before (11, 16, 5, 9 mm: BDF2's first-order error at the
+/// jumps of the drive's rate); a held action's displacement over 20 periods is within
+/// 1 % (measured: 0.32, 3.97, 0.92, 1.11 mm; 0.64 % at most).
+#[test]
+fn the_design_resolution_holds_its_accuracy() {
+    let inst = load("designs/nav2023.toml", &[]);
+    let design = NavSettings::for_design(&inst.design);
+    assert_eq!((design.elements, design.steps_per_period, design.restart_steps), (125, 60, 3));
+    let open = |s: NavSettings| {
+        NavEnv::from_instance(&inst, NavSettings { time_limit: 1e9, target_radius: 0.0, ..s }).unwrap()
+    };
+    let reference = NavSettings { elements: 250, steps_per_period: 400, restart_steps: 5, ..design.clone() };
+    let before = NavSettings { restart_steps: 0, steps_per_period: 100, ..design.clone() };
+    let (mut here, mut fine, mut old) = (open(design.clone()), open(reference), open(before));
+    let bm = here.max_bias();
+    let play = |env: &mut NavEnv, acts: &[Action]| {
+        env.reset([5.0, 5.0]);
+        for a in acts {
+            env.step(*a);
+        }
+        env.pose()
+    };
+    let dist = |a: [f64; 3], b: [f64; 3]| (a[0] - b[0]).hypot(a[1] - b[1]);
+    let (mut total, mut total_old) = (0.0, 0.0);
+    for seed in 1..=4 {
+        let acts = random_actions(40, bm, seed);
+        let want = play(&mut fine, &acts);
+        let (e, e_old) = (dist(play(&mut here, &acts), want), dist(play(&mut old, &acts), want));
+        eprintln!("seed {seed}: {:.2} mm (before: {:.2} mm)", 1e3 * e, 1e3 * e_old);
+        assert!(e < 5e-3, "seed {seed}: {e} m from the reference");
+        (total, total_old) = (total + e, total_old + e_old);
+    }
+    assert!(total < 0.5 * total_old, "{total} vs {total_old}");
+    for a in [
+        Action { b1: 0.0, b2: 0.0, c: 1.0 },
+        Action { b1: bm, b2: 0.0, c: 1.0 },
+        Action { b1: 0.0, b2: bm, c: 1.0 },
+        Action { b1: 0.5 * bm, b2: -0.5 * bm, c: -1.0 },
+    ] {
+        let acts = vec![a; 20];
+        let (p, q) = (play(&mut here, &acts), play(&mut fine, &acts));
+        let (d, d_ref) = (p[0].hypot(p[1]), q[0].hypot(q[1]));
+        assert!((d / d_ref - 1.0).abs() < 0.01, "{a:?}: displacement {d} vs {d_ref}");
+    }
 }
 
 /// Heading change per period and displacement over `periods` with a fixed action.

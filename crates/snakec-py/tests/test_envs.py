@@ -28,7 +28,7 @@ def test_defaults_are_section_4_2_3():
     np.testing.assert_array_equal(info["target"], [0.0, 0.5])  # the fixed target of Fig 4.5B
     np.testing.assert_allclose(obs[:3], [0.0, 0.5, np.pi / 2], atol=1e-12)
     assert np.all(obs[3:] == 0.0)  # zero action history
-    assert env._env.resolution() == (125, 100)  # the design's [simulation]
+    assert env._env.resolution() == (125, 60)  # the design's [simulation] (with restart_steps = 3)
 
 
 def test_seeding_is_reproducible_and_targets_lie_in_the_half_ring():

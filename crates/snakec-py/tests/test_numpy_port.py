@@ -15,7 +15,14 @@ from nav_env_numpy import NumpyNavEnv  # noqa: E402
 
 def test_the_numpy_port_follows_the_native_environment():
     elements, steps = 40, 25
-    env = gym.make("snakec/Navigation-v0", target=(1.0, 2.0), elements=elements, steps_per_period=steps).unwrapped
+    # The port runs BDF2 through the period starts, without nav2023's restart.
+    env = gym.make(
+        "snakec/Navigation-v0",
+        target=(1.0, 2.0),
+        elements=elements,
+        steps_per_period=steps,
+        overrides={"simulation.restart_steps": 0},
+    ).unwrapped
     env.reset(seed=0)
     ref = NumpyNavEnv(elements, steps)
     ref.reset((1.0, 2.0))

@@ -17,6 +17,10 @@ by snakec's serpentine simulator in Rust; one step is one actuation period T.
   area).
 - **Back-stepping**: :func:`back_step` is the reversibility map f(a) = (b_a1, b_a2, -c)
   of §4.2.3 (eq 6.2), in action space.
+- **Simulator**: the design's ``[simulation]`` (``elements`` and ``steps_per_period``
+  replace its resolution). nav2023 takes 125 elements and 60 steps per period with a
+  graded restart at every period start, where the drive's rate jumps
+  (``restart_steps = 3``; docs/rl.md, "The simulator's numerics").
 """
 
 from __future__ import annotations
