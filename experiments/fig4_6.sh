@@ -15,8 +15,10 @@ SEEDS=${3:-"0 1 2"}
 JOBS=${4:-2}
 STEPS=${5:-}
 cargo build --release --bin snakec --example rl_curves
-# SNAKEC=path pins the binary, so that rebuilding during long runs cannot change them.
+# SNAKEC=path pins the binary, so that rebuilding during long runs cannot change them;
+# DESIGN=path pins the design the same way (a binary refuses fields newer than itself).
 S=${SNAKEC:-target/release/snakec}
+DESIGN=${DESIGN:-designs/nav2023.toml}
 mkdir -p runs
 one() {
   local algo=$1 seed=$2 dir=runs/$TASK-$1-$2
@@ -25,13 +27,13 @@ one() {
   if [ -f "$dir/checkpoint.safetensors" ]; then
     "$S" train --resume --epochs "$EPOCHS" -o "$dir" 2>>"$dir.log"
   else
-    "$S" train designs/nav2023.toml --algo "$algo" --task "$TASK" --epochs "$EPOCHS" --seed "$seed" \
+    "$S" train "$DESIGN" --algo "$algo" --task "$TASK" --epochs "$EPOCHS" --seed "$seed" \
       "${res[@]}" -o "$dir" 2>>"$dir.log"
   fi
   "$S" evaluate "$dir" --targets 50 --seeds 0 --markdown "$dir/evaluate.md" > /dev/null
 }
 export -f one
-export S TASK EPOCHS STEPS
+export S TASK EPOCHS STEPS DESIGN
 for seed in $SEEDS; do for algo in ber ddpg her ppo; do echo "$algo $seed"; done; done |
   xargs -P "$JOBS" -L 1 bash -c 'one "$0" "$1"'
 target/release/examples/rl_curves runs/"$TASK"-* -o "docs/rl/$TASK"
