@@ -4,19 +4,13 @@
 
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
-use snakec_core::diag::Sources;
-use snakec_core::model::Instance;
 use snakec_rl::config::{Algo, EnvConfig, Qty, TrainConfig};
 use snakec_rl::nav::Targets;
 use snakec_rl::task::{play, Setup};
 use snakec_rl::train::{Learner, Trainer};
 
-fn instance() -> Instance {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../designs/nav2023.toml");
-    let mut s = Sources::default();
-    let f = s.add(path, std::fs::read_to_string(path).unwrap());
-    snakec_core::check(&s, f, &[]).0.unwrap()
-}
+mod common;
+use common::instance;
 
 #[test]
 fn ber_improves_the_return_over_random_actions() {

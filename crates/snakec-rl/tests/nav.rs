@@ -4,20 +4,13 @@
 
 use rand::rngs::Xoshiro256PlusPlus;
 use rand::{RngExt, SeedableRng};
-use snakec_core::diag::Sources;
 use snakec_core::model::navigation::{NavEnv, NavSettings};
-use snakec_core::model::Instance;
 use snakec_rl::ber::back_steps;
 use snakec_rl::nav::{NavTask, Targets};
 use snakec_rl::task::{play, relabel, Direction, GoalEnv, Setup};
 
-fn instance() -> Instance {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../designs/nav2023.toml");
-    let mut s = Sources::default();
-    let f = s.add(path, std::fs::read_to_string(path).unwrap());
-    let (inst, diags) = snakec_core::check(&s, f, &[]);
-    inst.unwrap_or_else(|| panic!("{diags:?}"))
-}
+mod common;
+use common::instance;
 
 fn task() -> NavTask {
     let settings = NavSettings { elements: 32, steps_per_period: 20, time_limit: 12.0, ..NavSettings::default() };

@@ -4,20 +4,14 @@
 //! this holds that claim for held actions that go straight, back and turn both ways,
 //! against the design's resolution and the one the runs were evaluated at.
 
-use snakec_core::diag::Sources;
 use snakec_core::model::navigation::{Action, NavEnv, NavSettings};
 use snakec_core::model::Instance;
 
+mod common;
+use common::instance;
+
 /// `experiments/fig4_6.sh`'s STEPS_PER_PERIOD for the shortened runs.
 const TRAINING_STEPS: usize = 50;
-
-fn instance() -> Instance {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../designs/nav2023.toml");
-    let mut s = Sources::default();
-    let f = s.add(path, std::fs::read_to_string(path).unwrap());
-    let (inst, diags) = snakec_core::check(&s, f, &[]);
-    inst.unwrap_or_else(|| panic!("{diags:?}"))
-}
 
 /// The pose after `periods` of one held action, from rest at the origin.
 fn pose(inst: &Instance, settings: &NavSettings, a: Action, periods: usize) -> [f64; 3] {
