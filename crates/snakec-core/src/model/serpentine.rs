@@ -2051,17 +2051,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn routing_table_sets_each_segment_curvature() {
-        // Table 2.1, chambers LP, LD, RP, RD; 2 modules of 80 mm with a 4 mm link, 4 mm
-        // elements so every segment is whole elements.
+    /// Chambers LP, LD, RP, RD and Table 2.1's first two rows: two modules.
+    fn two_module_routing() -> ([ChamberPos; 4], Vec<Vec<usize>>) {
         let layout = [
             ChamberPos { side: Side::Left, segment: 0 },
             ChamberPos { side: Side::Left, segment: 1 },
             ChamberPos { side: Side::Right, segment: 0 },
             ChamberPos { side: Side::Right, segment: 1 },
         ];
-        let rows = vec![vec![3, 2, 1, 4], vec![2, 1, 4, 3]];
+        (layout, vec![vec![3, 2, 1, 4], vec![2, 1, 4, 3]])
+    }
+
+    #[test]
+    fn routing_table_sets_each_segment_curvature() {
+        // Table 2.1, chambers LP, LD, RP, RD; 2 modules of 80 mm with a 4 mm link, 4 mm
+        // elements so every segment is whole elements.
+        let (layout, rows) = two_module_routing();
         let kb = 5.8e-5;
         let c = PressureCoupling::new(&layout, &rows, 4, 0.080, 0.004, kb, 41);
         let p = [10e3, 20e3, 40e3, 80e3];
@@ -2085,13 +2090,7 @@ mod tests {
     /// elements or on its pieces with `nodes` Gauss nodes, with steady pressures whose
     /// rates are not zero, so that the shape velocity counts too.
     fn two_modules(elements: Option<usize>, nodes: usize, inertia: Inertia) -> Serpentine<Pneumatic<PressureLaw>> {
-        let layout = [
-            ChamberPos { side: Side::Left, segment: 0 },
-            ChamberPos { side: Side::Left, segment: 1 },
-            ChamberPos { side: Side::Right, segment: 0 },
-            ChamberPos { side: Side::Right, segment: 1 },
-        ];
-        let rows = vec![vec![3, 2, 1, 4], vec![2, 1, 4, 3]];
+        let (layout, rows) = two_module_routing();
         let kb = 0.058e-3;
         let p = Params { length: 0.164, ..params((1.0, 1.0, 1.5), inertia) };
         let drive: PressureLaw = Box::new(|t, pr, pd| {
