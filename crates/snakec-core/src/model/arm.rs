@@ -137,9 +137,14 @@ impl Kin {
     /// moves the tip to first order.
     pub fn null_space_part(&self, q: &[f64], g: &DVector<f64>) -> DVector<f64> {
         let j = self.jacobian(q);
-        match j.clone().pseudo_inverse(1e-6) {
-            Ok(pinv) => g - pinv * (j * g),
-            Err(_) => DVector::zeros(g.len()),
+        // nalgebra's SVD iterates without bound on a non-finite matrix (a check's
+        // extreme design values can make one): refuse those and cap the iterations.
+        if !j.iter().all(|v| v.is_finite()) {
+            return DVector::zeros(g.len());
+        }
+        match nalgebra::SVD::try_new(j.clone(), true, true, f64::EPSILON, 10_000).map(|s| s.pseudo_inverse(1e-6)) {
+            Some(Ok(pinv)) => g - pinv * (j * g),
+            _ => DVector::zeros(g.len()),
         }
     }
 
