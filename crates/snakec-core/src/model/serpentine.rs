@@ -51,6 +51,24 @@ use super::airpath::delta_p;
 use crate::design::{Body, ChamberPos, Design, FrictionLaw, Inertia, WaveKind};
 use std::f64::consts::TAU;
 
+/// Moves the body's positions and shape velocities to the COM frame (subtracting their
+/// means) and sets the inertia and J_shape, each point weighted by `weight(i)` (its
+/// length along the body): the last pass of both shape updates.
+fn centre(sh: &mut Shape, [mx, my, mwx, mwy]: [f64; 4], weight: impl Fn(usize) -> f64) {
+    let (mut inertia, mut js) = (0.0, 0.0);
+    for i in 0..sh.rx.len() {
+        sh.rx[i] -= mx;
+        sh.ry[i] -= my;
+        sh.wx[i] -= mwx;
+        sh.wy[i] -= mwy;
+        let wgt = weight(i);
+        inertia += wgt * (sh.rx[i] * sh.rx[i] + sh.ry[i] * sh.ry[i]);
+        js += wgt * (sh.rx[i] * sh.wy[i] - sh.ry[i] * sh.wx[i]);
+    }
+    sh.inertia = inertia;
+    sh.j_shape = js;
+}
+
 /// A curvature field on the element grid: κ and ∂κ/∂t of every element at time t.
 pub trait Curvature {
     /// Fills `kappa[i]`, `kdot[i]` with the mean over element i (of length L/N) of κ
@@ -1057,18 +1075,7 @@ impl<C: Curvature> Serpentine<C> {
             prev_gy = gy;
         }
         let inv = 1.0 / n as f64;
-        let (mx, my, mwx, mwy) = (mx * inv, my * inv, mwx * inv, mwy * inv);
-        let (mut inertia, mut js) = (0.0, 0.0);
-        for i in 0..n {
-            sh.rx[i] -= mx;
-            sh.ry[i] -= my;
-            sh.wx[i] -= mwx;
-            sh.wy[i] -= mwy;
-            inertia += ds * (sh.rx[i] * sh.rx[i] + sh.ry[i] * sh.ry[i]);
-            js += ds * (sh.rx[i] * sh.wy[i] - sh.ry[i] * sh.wx[i]);
-        }
-        sh.inertia = inertia;
-        sh.j_shape = js;
+        centre(sh, [mx * inv, my * inv, mwx * inv, mwy * inv], |_| ds);
     }
 
     /// [`Self::update_shape`] on [`Pieces`]: θ is linear along each piece, so the
@@ -1157,20 +1164,14 @@ impl<C: Curvature> Serpentine<C> {
             thd0 += kd * l;
         }
         let inv = 1.0 / length;
-        let (mx, my, mwx, mwy) = (mx * inv, my * inv, mwx * inv, mwy * inv);
-        let (mut inertia, mut js) = (0.0, 0.0);
-        for i in 0..n {
-            sh.rx[i] -= mx;
-            sh.ry[i] -= my;
-            sh.wx[i] -= mwx;
-            sh.wy[i] -= mwy;
-            let wgt = sh.gw[i];
-            inertia += wgt * (sh.rx[i] * sh.rx[i] + sh.ry[i] * sh.ry[i]);
-            js += wgt * (sh.rx[i] * sh.wy[i] - sh.ry[i] * sh.wx[i]);
-            sh.gw[i] = g * wgt;
+        // The weights leave the shape while it is centred (no copy), then come back
+        // scaled by g for the friction sums.
+        let mut w = std::mem::take(&mut sh.gw);
+        centre(sh, [mx * inv, my * inv, mwx * inv, mwy * inv], |i| w[i]);
+        for v in w.iter_mut() {
+            *v *= g;
         }
-        sh.inertia = inertia;
-        sh.j_shape = js;
+        sh.gw = w;
     }
 
     /// Net friction force and torque (per unit line density) for body-frame COM velocity
