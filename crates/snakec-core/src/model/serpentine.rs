@@ -56,14 +56,16 @@ use std::f64::consts::TAU;
 /// length along the body): the last pass of both shape updates.
 fn centre(sh: &mut Shape, [mx, my, mwx, mwy]: [f64; 4], weight: impl Fn(usize) -> f64) {
     let (mut inertia, mut js) = (0.0, 0.0);
-    for i in 0..sh.rx.len() {
-        sh.rx[i] -= mx;
-        sh.ry[i] -= my;
-        sh.wx[i] -= mwx;
-        sh.wy[i] -= mwy;
+    // Zipped slices rather than indices: no bounds checks in this hot loop.
+    let points = sh.rx.iter_mut().zip(sh.ry.iter_mut()).zip(sh.wx.iter_mut().zip(sh.wy.iter_mut()));
+    for (i, ((rx, ry), (wx, wy))) in points.enumerate() {
+        *rx -= mx;
+        *ry -= my;
+        *wx -= mwx;
+        *wy -= mwy;
         let wgt = weight(i);
-        inertia += wgt * (sh.rx[i] * sh.rx[i] + sh.ry[i] * sh.ry[i]);
-        js += wgt * (sh.rx[i] * sh.wy[i] - sh.ry[i] * sh.wx[i]);
+        inertia += wgt * (*rx * *rx + *ry * *ry);
+        js += wgt * (*rx * *wy - *ry * *wx);
     }
     sh.inertia = inertia;
     sh.j_shape = js;
@@ -274,6 +276,11 @@ impl PressureCoupling {
 
     /// κ and κ_t of every element from the path pressures and their rates.
     pub fn apply(&self, p: &[f64], pdot: &[f64], kappa: &mut [f64], kdot: &mut [f64]) {
+        // Four paths (every planar design so far) with the count known to the compiler,
+        // which unrolls the rows; the same sums in the same order either way.
+        if let (Ok(p), Ok(pdot)) = (<&[f64; 4]>::try_from(p), <&[f64; 4]>::try_from(pdot)) {
+            return Self::apply_rows(&self.c, p, pdot, kappa, kdot);
+        }
         for (e, row) in self.c.chunks_exact(self.paths).enumerate() {
             let (mut k, mut kd) = (0.0, 0.0);
             for j in 0..self.paths {
@@ -282,6 +289,20 @@ impl PressureCoupling {
             }
             kappa[e] = k;
             kdot[e] = kd;
+        }
+    }
+
+    #[inline(always)]
+    fn apply_rows<const N: usize>(c: &[f64], p: &[f64; N], pdot: &[f64; N], kappa: &mut [f64], kdot: &mut [f64]) {
+        let (rows, _) = c.as_chunks::<N>();
+        for ((row, k), kd) in rows.iter().zip(kappa.iter_mut()).zip(kdot.iter_mut()) {
+            let (mut a, mut b) = (0.0, 0.0);
+            for j in 0..N {
+                a += row[j] * p[j];
+                b += row[j] * pdot[j];
+            }
+            *k = a;
+            *kd = b;
         }
     }
 }
@@ -1026,33 +1047,38 @@ impl<C: Curvature> Serpentine<C> {
         for v in [&mut sh.th, &mut sh.ct, &mut sh.st, &mut sh.rx, &mut sh.ry, &mut sh.wx, &mut sh.wy] {
             v.resize(n, 0.0);
         }
+        // The loops zip slices rather than index them: no bounds checks, and the
+        // vectors' pointers stay in registers.
         // Tangent angle and its rate at midpoints: exact for element-wise constant κ.
         let (mut acc, mut accd) = (0.0, 0.0);
         let (mut mean, mut meand) = (0.0, 0.0);
-        for i in 0..n {
-            let th = acc + 0.5 * ds * self.kappa[i];
-            let thd = accd + 0.5 * ds * self.kdot[i];
-            acc += ds * self.kappa[i];
-            accd += ds * self.kdot[i];
-            sh.th[i] = th;
-            sh.wx[i] = thd; // θ_t stashed here until the second pass
+        let rates = self.kappa.iter().zip(&self.kdot);
+        for ((th_i, thd_i), (&k, &kd)) in sh.th.iter_mut().zip(sh.wx.iter_mut()).zip(rates) {
+            let th = acc + 0.5 * ds * k;
+            let thd = accd + 0.5 * ds * kd;
+            acc += ds * k;
+            accd += ds * kd;
+            *th_i = th;
+            *thd_i = thd; // θ_t stashed in wx until the second pass
             mean += th;
             meand += thd;
         }
         mean /= n as f64;
         meand /= n as f64;
         // Angles about the mean, and their sines and cosines LANES at a time.
-        for i in 0..n {
-            sh.th[i] -= mean;
-            sh.wx[i] -= meand;
+        for (th, thd) in sh.th.iter_mut().zip(sh.wx.iter_mut()) {
+            *th -= mean;
+            *thd -= meand;
         }
         sines_and_cosines(&sh.th, &mut sh.st, &mut sh.ct);
         // Positions and shape velocities: midpoint-rule antiderivatives, then mean zero.
         let (mut px, mut py, mut qx, mut qy) = (0.0, 0.0, 0.0, 0.0);
         let (mut mx, mut my, mut mwx, mut mwy) = (0.0, 0.0, 0.0, 0.0);
         let (mut prev_c, mut prev_s, mut prev_gx, mut prev_gy) = (0.0, 0.0, 0.0, 0.0);
-        for i in 0..n {
-            let (c, s, thd) = (sh.ct[i], sh.st[i], sh.wx[i]);
+        let angles = sh.ct.iter().zip(&sh.st);
+        let out = sh.rx.iter_mut().zip(sh.ry.iter_mut()).zip(sh.wx.iter_mut().zip(sh.wy.iter_mut()));
+        for (i, ((&c, &s), ((rx, ry), (wx, wy)))) in angles.zip(out).enumerate() {
+            let thd = *wx;
             // θ_t · X_s^⊥ with X_s^⊥ = (−sin θ, cos θ).
             let (gx, gy) = (-thd * s, thd * c);
             if i > 0 {
@@ -1061,10 +1087,10 @@ impl<C: Curvature> Serpentine<C> {
                 qx += 0.5 * ds * (prev_gx + gx);
                 qy += 0.5 * ds * (prev_gy + gy);
             }
-            sh.rx[i] = px;
-            sh.ry[i] = py;
-            sh.wx[i] = qx;
-            sh.wy[i] = qy;
+            *rx = px;
+            *ry = py;
+            *wx = qx;
+            *wy = qy;
             mx += px;
             my += py;
             mwx += qx;
