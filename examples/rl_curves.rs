@@ -1,7 +1,8 @@
 //! The learning curves and the Table 4.1 rows of several `snakec train` runs: each
 //! algorithm's return, success rate, average distance and deflection by epoch (window
 //! of 50, mean ± one standard deviation over its seeds, as in Figs 4.6 and 4.8), and
-//! its `snakec evaluate` scores averaged over every episode of every seed.
+//! its `snakec evaluate` scores averaged over every episode of every seed, and each
+//! run's learning speed and stability from its training log.
 //!
 //! usage: cargo run --release --example rl_curves -- RUN... -o PREFIX
 //! writes PREFIX-curves.svg and PREFIX-table.md.
@@ -29,6 +30,8 @@ fn main() {
     let mut evals: BTreeMap<String, Vec<[f64; 4]>> = BTreeMap::new();
     // algo → each run's success rate, so the spread between seeds shows.
     let mut by_run: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    // algo → each run's seed, in the order of `logs`.
+    let mut seeds: BTreeMap<String, Vec<String>> = BTreeMap::new();
     let mut task = String::new();
     for r in &runs {
         let Ok(config) = std::fs::read_to_string(r.join("config.toml")) else { continue };
@@ -37,6 +40,7 @@ fn main() {
         let log = std::fs::read_to_string(r.join("log.csv")).unwrap_or_default();
         let rows = curve_columns(&log.lines().skip(1).map(str::to_string).collect::<Vec<_>>());
         logs.entry(algo.clone()).or_default().push(rows);
+        seeds.entry(algo.clone()).or_default().push(field(&config, "seed").to_string());
         if let Ok(csv) = std::fs::read_to_string(r.join("evaluate.csv")) {
             let (mut hits, mut n) = (0.0, 0.0);
             for l in csv.lines().skip(1) {
@@ -97,6 +101,19 @@ fn main() {
             mean(3)
         )
         .unwrap();
+    }
+    t += "\nLearning speed and stability, from each run's training log (success with exploration on, window of 50 epochs):\n\n| algorithm | seed | first epoch at 0.9 | lowest after that | last 50 epochs |\n|---|---:|---:|---:|---:|\n";
+    for (algo, runs) in &logs {
+        for (rows, seed) in runs.iter().zip(&seeds[algo]) {
+            let w = moving_average(&rows.iter().map(|c| c[2]).collect::<Vec<_>>(), 50);
+            // Full windows only, so that one early success is not a rate of 1.
+            let first = (49..w.len()).find(|&i| w[i] >= 0.9);
+            let (at, low) = match first {
+                Some(i) => (format!("{:.0}", rows[i][0]), format!("{:.2}", w[i..].iter().cloned().fold(1.0, f64::min))),
+                None => ("never".into(), "".into()),
+            };
+            writeln!(t, "| {algo} | {seed} | {at} | {low} | {:.2} |", w.last().copied().unwrap_or(f64::NAN)).unwrap();
+        }
     }
     let table = prefix.with_file_name(format!("{}-table.md", prefix.file_name().unwrap().to_string_lossy()));
     std::fs::write(&table, &t).expect("the table is written");
