@@ -7,7 +7,8 @@ native environment against the straightforward NumPy port in bench/nav_env_numpy
    restart, the scheme it ports), one native environment at that resolution and at the
    design's (nav2023: 125 × 60 with a restart at each period start), and the native
    batch of 64 at the design's (the vector environment's engine, on all cores, GIL
-   released).
+   released). Each figure is the best of several timings (3 for the port, 5 for the
+   native ones), each from a reset.
 
 Run with the project's venv: .venv-validators/bin/python bench/nav_env.py
 """
@@ -53,11 +54,18 @@ def same_trajectory(periods: int, elements: int, steps: int) -> float:
     return worst
 
 
-def rate(step, n) -> float:
-    t = time.perf_counter()
-    for i in range(n):
-        step(i)
-    return n / (time.perf_counter() - t)
+def rate(step, n, repeats=1, reset=lambda: None) -> float:
+    """Steps per second of `n` calls of `step`, the best of `repeats` timings, each
+    after `reset` (so that no episode ends inside one): the machine's speed drifts
+    between runs, and the best is the least disturbed."""
+    best = 0.0
+    for _ in range(repeats):
+        reset()
+        t = time.perf_counter()
+        for i in range(n):
+            step(i)
+        best = max(best, n / (time.perf_counter() - t))
+    return best
 
 
 def main():
@@ -69,23 +77,26 @@ def main():
     acts = actions(200)
     ref = NumpyNavEnv(elements, steps)
     ref.reset((3.0, 3.0))
-    numpy_rate = rate(lambda i: ref.step(acts[i, 0] * ref.max_bias, acts[i, 1] * ref.max_bias, acts[i, 2]), 5)
+    numpy_rate = rate(
+        lambda i: ref.step(acts[i, 0] * ref.max_bias, acts[i, 1] * ref.max_bias, acts[i, 2]), 5, 3,
+        lambda: ref.reset((3.0, 3.0)),
+    )
 
     env = gym.make(
         "snakec/Navigation-v0", target=(3.0, 3.0), elements=elements, steps_per_period=steps, overrides=PORTED
     ).unwrapped
     env.reset(seed=0)
-    ported = rate(lambda i: env.step(acts[i % 200]), 100)
+    ported = rate(lambda i: env.step(acts[i % 200]), 100, 5, lambda: env.reset(seed=0))
 
     env = gym.make("snakec/Navigation-v0", target=(3.0, 3.0)).unwrapped
     env.reset(seed=0)
-    single = rate(lambda i: env.step(acts[i % 200]), 100)
+    single = rate(lambda i: env.step(acts[i % 200]), 100, 5, lambda: env.reset(seed=0))
 
     batch = 64
     venv = NavigationVectorEnv(batch, target=(3.0, 3.0))
     venv.reset(seed=0)
     ba = np.random.default_rng(1).uniform(-1, 1, (batch, 3))
-    vec = batch * rate(lambda i: venv.step(ba), 10)
+    vec = batch * rate(lambda i: venv.step(ba), 10, 5, lambda: venv.reset(seed=0))
 
     print(f"NumPy port, 1 env:        {numpy_rate:10.1f} steps/s")
     print(f"snakec, 1 env, 125x100:   {ported:10.1f} steps/s  ({ported / numpy_rate:.0f}x)")
