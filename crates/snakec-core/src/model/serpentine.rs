@@ -54,18 +54,28 @@ use std::f64::consts::TAU;
 /// Moves the body's positions and shape velocities to the COM frame (subtracting their
 /// means) and sets the inertia and J_shape, each point weighted by `weight(i)` (its
 /// length along the body): the last pass of both shape updates.
+#[inline(always)]
 fn centre(sh: &mut Shape, [mx, my, mwx, mwy]: [f64; 4], weight: impl Fn(usize) -> f64) {
-    let (mut inertia, mut js) = (0.0, 0.0);
-    // Zipped slices rather than indices: no bounds checks in this hot loop.
-    let points = sh.rx.iter_mut().zip(sh.ry.iter_mut()).zip(sh.wx.iter_mut().zip(sh.wy.iter_mut()));
-    for (i, ((rx, ry), (wx, wy))) in points.enumerate() {
-        *rx -= mx;
-        *ry -= my;
-        *wx -= mwx;
-        *wy -= mwy;
+    let n = sh.rx.len();
+    for v in sh.inc[..2].iter_mut() {
+        v.resize(n, 0.0);
+    }
+    // The terms element-wise first (this loop vectorises), then their sums alone
+    // (see `update_shape_elements`).
+    let [ti, tj, ..] = &mut sh.inc;
+    let (ti, tj) = (&mut ti[..n], &mut tj[..n]);
+    let (rx, ry, wx, wy) = (&mut sh.rx[..n], &mut sh.ry[..n], &mut sh.wx[..n], &mut sh.wy[..n]);
+    for i in 0..n {
+        let (x, y, u, v) = (rx[i] - mx, ry[i] - my, wx[i] - mwx, wy[i] - mwy);
+        (rx[i], ry[i], wx[i], wy[i]) = (x, y, u, v);
         let wgt = weight(i);
-        inertia += wgt * (*rx * *rx + *ry * *ry);
-        js += wgt * (*rx * *wy - *ry * *wx);
+        ti[i] = wgt * (x * x + y * y);
+        tj[i] = wgt * (x * v - y * u);
+    }
+    let (mut inertia, mut js) = (0.0, 0.0);
+    for (a, b) in ti.iter().zip(tj.iter()) {
+        inertia += a;
+        js += b;
     }
     sh.inertia = inertia;
     sh.j_shape = js;
@@ -193,7 +203,8 @@ impl Curvature for CurvatureSeries {
 #[derive(Clone, Debug)]
 pub struct PressureCoupling {
     pub paths: usize,
-    /// Row-major elements × paths, 1/(Pa·m).
+    /// Elements × paths in columns (path by path), 1/(Pa·m): [`Self::apply`] then
+    /// runs along the elements, which vectorises.
     c: Vec<f64>,
 }
 
@@ -237,7 +248,7 @@ impl PressureCoupling {
                 }
             }
         }
-        PressureCoupling { paths, c }
+        PressureCoupling { paths, c: columns(&c, paths) }
     }
 
     /// The same coupling on the body's pieces of constant curvature instead of equal
@@ -266,7 +277,7 @@ impl PressureCoupling {
                 lengths.push((module_length / segs as f64, false));
             }
         }
-        (PressureCoupling { paths, c }, lengths)
+        (PressureCoupling { paths, c: columns(&c, paths) }, lengths)
     }
 
     /// The same body with K_b multiplied by f (κ is linear in K_b).
@@ -274,37 +285,46 @@ impl PressureCoupling {
         PressureCoupling { paths: self.paths, c: self.c.iter().map(|c| c * f).collect() }
     }
 
-    /// κ and κ_t of every element from the path pressures and their rates.
+    /// κ and κ_t of every element from the path pressures and their rates: each
+    /// element's sum 0 + c₁p₁ + c₂p₂ + …, path by path.
+    #[inline(always)]
     pub fn apply(&self, p: &[f64], pdot: &[f64], kappa: &mut [f64], kdot: &mut [f64]) {
         // Four paths (every planar design so far) with the count known to the compiler,
-        // which unrolls the rows; the same sums in the same order either way.
+        // which keeps each element's sums in registers; the same sums either way.
         if let (Ok(p), Ok(pdot)) = (<&[f64; 4]>::try_from(p), <&[f64; 4]>::try_from(pdot)) {
-            return Self::apply_rows(&self.c, p, pdot, kappa, kdot);
+            return self.apply_paths(p, pdot, kappa, kdot);
         }
-        for (e, row) in self.c.chunks_exact(self.paths).enumerate() {
-            let (mut k, mut kd) = (0.0, 0.0);
-            for j in 0..self.paths {
-                k += row[j] * p[j];
-                kd += row[j] * pdot[j];
+        kappa.fill(0.0);
+        kdot.fill(0.0);
+        let rows = self.c.len() / self.paths.max(1);
+        for ((col, &pj), &pdj) in self.c.chunks_exact(rows).zip(p).zip(pdot) {
+            for ((k, kd), &c) in kappa.iter_mut().zip(kdot.iter_mut()).zip(col) {
+                *k += c * pj;
+                *kd += c * pdj;
             }
-            kappa[e] = k;
-            kdot[e] = kd;
         }
     }
 
     #[inline(always)]
-    fn apply_rows<const N: usize>(c: &[f64], p: &[f64; N], pdot: &[f64; N], kappa: &mut [f64], kdot: &mut [f64]) {
-        let (rows, _) = c.as_chunks::<N>();
-        for ((row, k), kd) in rows.iter().zip(kappa.iter_mut()).zip(kdot.iter_mut()) {
+    fn apply_paths<const N: usize>(&self, p: &[f64; N], pdot: &[f64; N], kappa: &mut [f64], kdot: &mut [f64]) {
+        let rows = self.c.len() / N;
+        let cols: [&[f64]; N] = std::array::from_fn(|j| &self.c[j * rows..(j + 1) * rows]);
+        for e in 0..rows.min(kappa.len()).min(kdot.len()) {
             let (mut a, mut b) = (0.0, 0.0);
             for j in 0..N {
-                a += row[j] * p[j];
-                b += row[j] * pdot[j];
+                a += cols[j][e] * p[j];
+                b += cols[j][e] * pdot[j];
             }
-            *k = a;
-            *kd = b;
+            kappa[e] = a;
+            kdot[e] = b;
         }
     }
+}
+
+/// Row-major `rows × paths` as columns, path by path.
+fn columns(c: &[f64], paths: usize) -> Vec<f64> {
+    let rows = c.len() / paths;
+    (0..paths).flat_map(|j| (0..rows).map(move |e| c[e * paths + j])).collect()
 }
 
 /// A pneumatic body driven by any pressure law `f(t, p, pdot)`.
@@ -314,6 +334,7 @@ pub struct Pneumatic<F: Fn(f64, &mut [f64], &mut [f64])> {
 }
 
 impl<F: Fn(f64, &mut [f64], &mut [f64])> Curvature for Pneumatic<F> {
+    #[inline]
     fn fill(&self, t: f64, kappa: &mut [f64], kdot: &mut [f64]) {
         let n = self.coupling.paths;
         if n <= 16 {
@@ -386,6 +407,8 @@ struct Shape {
     /// Quadrature weight of each node times g, on [`Pieces`]; empty on equal elements,
     /// whose weight ds is applied once to the sums (so their bits stay as they were).
     gw: Vec<f64>,
+    /// Scratch for the increments of the shape's running sums.
+    inc: [Vec<f64>; 4],
 }
 
 /// The body as pieces of constant curvature (a pneumatic body's segments and links),
@@ -1045,6 +1068,25 @@ impl<C: Curvature> Serpentine<C> {
         if self.pieces.is_some() {
             return self.update_shape_pieces(t);
         }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            return unsafe { self.update_shape_avx2(t) };
+        }
+        self.update_shape_elements(t)
+    }
+
+    /// [`Self::update_shape_elements`] compiled for AVX2, so that its element-wise
+    /// loops run four wide. The compiler keeps every float sum in its order, so the bits
+    /// are the same.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn update_shape_avx2(&mut self, t: f64) {
+        self.update_shape_elements(t)
+    }
+
+    #[inline(always)]
+    fn update_shape_elements(&mut self, t: f64) {
         let n = self.elements;
         let ds = self.ds();
         self.curvature.fill(t, &mut self.kappa, &mut self.kdot);
@@ -1052,21 +1094,30 @@ impl<C: Curvature> Serpentine<C> {
         for v in [&mut sh.th, &mut sh.ct, &mut sh.st, &mut sh.rx, &mut sh.ry, &mut sh.wx, &mut sh.wy] {
             v.resize(n, 0.0);
         }
-        // The loops zip slices rather than index them: no bounds checks, and the
-        // vectors' pointers stay in registers.
+        // Every loop below runs over slices cut to n, so that the compiler drops the
+        // bounds checks. The running sums are serial, and a float add takes 4 cycles,
+        // so each loop of them holds nothing else: the element-wise work before them
+        // vectorises.
         // Tangent angle and its rate at midpoints: exact for element-wise constant κ.
+        let h = 0.5 * ds;
+        for v in sh.inc.iter_mut() {
+            v.resize(n, 0.0);
+        }
+        let [hk, dk, hkd, dkd] = &mut sh.inc;
+        let (hk, dk, hkd, dkd) = (&mut hk[..n], &mut dk[..n], &mut hkd[..n], &mut dkd[..n]);
+        let (kappa, kdot) = (&self.kappa[..n], &self.kdot[..n]);
+        for i in 0..n {
+            (hk[i], dk[i], hkd[i], dkd[i]) = (h * kappa[i], ds * kappa[i], h * kdot[i], ds * kdot[i]);
+        }
         let (mut acc, mut accd) = (0.0, 0.0);
         let (mut mean, mut meand) = (0.0, 0.0);
-        let rates = self.kappa.iter().zip(&self.kdot);
-        for ((th_i, thd_i), (&k, &kd)) in sh.th.iter_mut().zip(sh.wx.iter_mut()).zip(rates) {
-            let th = acc + 0.5 * ds * k;
-            let thd = accd + 0.5 * ds * kd;
-            acc += ds * k;
-            accd += ds * kd;
-            *th_i = th;
-            *thd_i = thd; // θ_t stashed in wx until the second pass
-            mean += th;
-            meand += thd;
+        let (th, thd) = (&mut sh.th[..n], &mut sh.wx[..n]); // θ_t stashed in wx until the second pass
+        for i in 0..n {
+            (th[i], thd[i]) = (acc + hk[i], accd + hkd[i]);
+            acc += dk[i];
+            accd += dkd[i];
+            mean += th[i];
+            meand += thd[i];
         }
         mean /= n as f64;
         meand /= n as f64;
@@ -1077,36 +1128,26 @@ impl<C: Curvature> Serpentine<C> {
         }
         sines_and_cosines(&sh.th, &mut sh.st, &mut sh.ct);
         // Positions and shape velocities: midpoint-rule antiderivatives, then mean zero.
-        let (mut px, mut py, mut qx, mut qy) = (0.0, 0.0, 0.0, 0.0);
-        let (mut mx, mut my, mut mwx, mut mwy) = (0.0, 0.0, 0.0, 0.0);
-        let (mut prev_c, mut prev_s, mut prev_gx, mut prev_gy) = (0.0, 0.0, 0.0, 0.0);
-        let angles = sh.ct.iter().zip(&sh.st);
-        let out = sh.rx.iter_mut().zip(sh.ry.iter_mut()).zip(sh.wx.iter_mut().zip(sh.wy.iter_mut()));
-        for (i, ((&c, &s), ((rx, ry), (wx, wy)))) in angles.zip(out).enumerate() {
-            let thd = *wx;
+        let [ix, iy, iqx, iqy] = &mut sh.inc;
+        let (ix, iy, iqx, iqy) = (&mut ix[..n], &mut iy[..n], &mut iqx[..n], &mut iqy[..n]);
+        let (c, s, thd) = (&sh.ct[..n], &sh.st[..n], &sh.wx[..n]);
+        for i in 1..n {
+            ix[i] = h * (c[i - 1] + c[i]);
+            iy[i] = h * (s[i - 1] + s[i]);
             // θ_t · X_s^⊥ with X_s^⊥ = (−sin θ, cos θ).
-            let (gx, gy) = (-thd * s, thd * c);
-            if i > 0 {
-                px += 0.5 * ds * (prev_c + c);
-                py += 0.5 * ds * (prev_s + s);
-                qx += 0.5 * ds * (prev_gx + gx);
-                qy += 0.5 * ds * (prev_gy + gy);
-            }
-            *rx = px;
-            *ry = py;
-            *wx = qx;
-            *wy = qy;
-            mx += px;
-            my += py;
-            mwx += qx;
-            mwy += qy;
-            prev_c = c;
-            prev_s = s;
-            prev_gx = gx;
-            prev_gy = gy;
+            iqx[i] = h * (-thd[i - 1] * s[i - 1] + -thd[i] * s[i]);
+            iqy[i] = h * (thd[i - 1] * c[i - 1] + thd[i] * c[i]);
+        }
+        let (mut p, mut m) = ([0.0; 4], [0.0; 4]);
+        let (rx, ry, wx, wy) = (&mut sh.rx[..n], &mut sh.ry[..n], &mut sh.wx[..n], &mut sh.wy[..n]);
+        (rx[0], ry[0], wx[0], wy[0]) = (0.0, 0.0, 0.0, 0.0);
+        for i in 1..n {
+            p = [p[0] + ix[i], p[1] + iy[i], p[2] + iqx[i], p[3] + iqy[i]];
+            (rx[i], ry[i], wx[i], wy[i]) = (p[0], p[1], p[2], p[3]);
+            m = [m[0] + p[0], m[1] + p[1], m[2] + p[2], m[3] + p[3]];
         }
         let inv = 1.0 / n as f64;
-        centre(sh, [mx * inv, my * inv, mwx * inv, mwy * inv], |_| ds);
+        centre(sh, m.map(|v| v * inv), |_| ds);
     }
 
     /// [`Self::update_shape`] on [`Pieces`]: θ is linear along each piece, so the
@@ -1856,6 +1897,7 @@ pub enum DesignCurvature {
 }
 
 impl Curvature for DesignCurvature {
+    #[inline]
     fn fill(&self, t: f64, kappa: &mut [f64], kdot: &mut [f64]) {
         match self {
             DesignCurvature::Wave(w) => w.fill(t, kappa, kdot),
