@@ -2092,6 +2092,30 @@ mod tests {
     }
 
     #[test]
+    fn the_avx2_shape_update_gives_the_same_bits() {
+        // 45 elements, so that no loop's length is a multiple of the vector width.
+        let mut plain =
+            Serpentine::new(params((1.0, 1.5, 2.0), Inertia::Full), CurvatureWave::new(6.0, 1.3, 1.0, 1.0, 45), 45);
+        plain.update_shape_elements(0.37);
+        let bits = |sh: &Shape| {
+            let arrays = [&sh.th, &sh.ct, &sh.st, &sh.rx, &sh.ry, &sh.wx, &sh.wy];
+            let mut v: Vec<u64> = arrays.iter().flat_map(|a| a.iter().map(|x| x.to_bits())).collect();
+            v.extend([sh.inertia.to_bits(), sh.j_shape.to_bits()]);
+            v
+        };
+        let want = bits(&plain.shape);
+        assert!(plain.shape.inertia > 0.0 && want.len() == 7 * 45 + 2);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut avx =
+                Serpentine::new(params((1.0, 1.5, 2.0), Inertia::Full), CurvatureWave::new(6.0, 1.3, 1.0, 1.0, 45), 45);
+            // SAFETY: the processor has AVX2.
+            unsafe { avx.update_shape_avx2(0.37) };
+            assert_eq!(bits(&avx.shape), want);
+        }
+    }
+
+    #[test]
     fn the_vector_implementations_give_the_same_bits() {
         // Every law and symmetry, 45 elements so that the last group is partial.
         for law in [FrictionLaw::Hu, FrictionLaw::MaxDissipation] {
