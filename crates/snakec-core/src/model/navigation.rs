@@ -162,8 +162,9 @@ impl Period {
         let period = self.wave.period;
         let tr = (t - self.t0).clamp(0.0, period);
         for k in 0..4 {
-            p[k] = self.gain * (self.wave.base(k + 1, t) + bias_ramp(self.b_pre[k], self.b[k], tr, period));
-            pd[k] = self.gain * (self.wave.base_rate(k + 1, t) + (self.b[k] - self.b_pre[k]) / period);
+            let (base, rate) = self.wave.base_and_rate(k + 1, t);
+            p[k] = self.gain * (base + bias_ramp(self.b_pre[k], self.b[k], tr, period));
+            pd[k] = self.gain * (rate + (self.b[k] - self.b_pre[k]) / period);
         }
     }
 }

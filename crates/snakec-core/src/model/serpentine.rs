@@ -334,7 +334,7 @@ pub struct Pneumatic<F: Fn(f64, &mut [f64], &mut [f64])> {
 }
 
 impl<F: Fn(f64, &mut [f64], &mut [f64])> Curvature for Pneumatic<F> {
-    #[inline]
+    #[inline(always)]
     fn fill(&self, t: f64, kappa: &mut [f64], kdot: &mut [f64]) {
         let n = self.coupling.paths;
         if n <= 16 {
@@ -1897,7 +1897,7 @@ pub enum DesignCurvature {
 }
 
 impl Curvature for DesignCurvature {
-    #[inline]
+    #[inline(always)]
     fn fill(&self, t: f64, kappa: &mut [f64], kdot: &mut [f64]) {
         match self {
             DesignCurvature::Wave(w) => w.fill(t, kappa, kdot),
@@ -1934,13 +1934,7 @@ pub fn with_elements(
             let drive = super::waveform::PressureDrive::planar(&d.waveform, p.paths)?;
             let rows: Vec<Vec<usize>> = map.modules.iter().map(|m| m.chamber_paths.clone()).collect();
             let coupling = PressureCoupling::new(&map.layout, &rows, p.paths, p.module_length, p.link_length, p.k_b, n);
-            let f: PressureLaw = Box::new(move |t, pr, pd| {
-                for k in 0..pr.len() {
-                    pr[k] = drive.pressure(k + 1, t);
-                    pd[k] = drive.rate(k + 1, t);
-                }
-            });
-            DesignCurvature::Pressure(Pneumatic { coupling, drive: f })
+            DesignCurvature::Pressure(Pneumatic { coupling, drive: pressure_law(drive) })
         }
         _ => return None,
     };
@@ -1968,13 +1962,17 @@ pub fn with_gauss(
         PressureCoupling::on_pieces(&map.layout, &rows, p.paths, p.module_length, p.link_length, p.k_b);
     let counts: Vec<usize> = lengths.iter().map(|&(_, link)| if link { nodes.div_ceil(3) } else { nodes }).collect();
     let lengths = lengths.into_iter().map(|(l, _)| l).collect();
-    let f: PressureLaw = Box::new(move |t, pr, pd| {
-        for k in 0..pr.len() {
-            pr[k] = drive.pressure(k + 1, t);
-            pd[k] = drive.rate(k + 1, t);
+    let curvature = DesignCurvature::Pressure(Pneumatic { coupling, drive: pressure_law(drive) });
+    Some(Serpentine::on_pieces(params, curvature, lengths, &counts))
+}
+
+/// The design's own pressure law: every path's pressure and rate at t.
+fn pressure_law(drive: super::waveform::PressureDrive) -> PressureLaw {
+    Box::new(move |t, pr, pd| {
+        for (k, (p, r)) in pr.iter_mut().zip(pd.iter_mut()).enumerate() {
+            (*p, *r) = drive.pressure_and_rate(k + 1, t);
         }
-    });
-    Some(Serpentine::on_pieces(params, DesignCurvature::Pressure(Pneumatic { coupling, drive: f }), lengths, &counts))
+    })
 }
 
 /// Runs a planar design for its `simulation.periods` and summarizes the motion (`None`

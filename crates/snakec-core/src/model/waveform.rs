@@ -71,32 +71,23 @@ impl PressureDrive {
 
     /// Gauge pressure of path `k` (1-based) at time `t` without any bias, Pa.
     pub fn base(&self, k: usize, t: f64) -> f64 {
-        let p = self.paths.max(1) as f64;
-        let u = (t / self.period).rem_euclid(1.0);
-        match self.kind {
-            WaveKind::Sinusoidal => {
-                let arg = self.c() * TAU * u + TAU * (k as f64 - 1.0) / p;
-                0.5 * self.amplitude * (1.0 + arg.sin())
-            }
-            _ => {
-                // Sample index as a real number, shifted so that path k starts at 0.
-                let x = u * p - self.phase.sign() * (k as f64 - 1.0);
-                let q0 = x.floor();
-                let frac = x - q0;
-                let level = |q: f64| if (q.rem_euclid(p)) < (p / 2.0).floor() { 1.0 } else { 0.0 };
-                self.amplitude * (level(q0) * (1.0 - frac) + level(q0 + 1.0) * frac)
-            }
-        }
+        self.base_and_rate(k, t).0
     }
 
     /// Gauge pressure of path `k` (1-based) at time `t` with the design's steady
     /// steering bias, Pa.
     pub fn pressure(&self, k: usize, t: f64) -> f64 {
-        let base = self.base(k, t);
+        self.pressure_and_rate(k, t).0
+    }
+
+    /// [`pressure`](Self::pressure) and [`rate`](Self::rate) together (see
+    /// [`base_and_rate`](Self::base_and_rate)).
+    pub fn pressure_and_rate(&self, k: usize, t: f64) -> (f64, f64) {
+        let (base, rate) = self.base_and_rate(k, t);
         if self.bias_path() == Some(k) {
-            base + self.bias
+            (base + self.bias, rate)
         } else {
-            base
+            (base, rate)
         }
     }
 
@@ -112,19 +103,31 @@ impl PressureDrive {
     /// needs: the mean of the two slopes made the serpentine speed converge only to
     /// first order in dt (docs/sweep.md has the measurements).
     pub fn base_rate(&self, k: usize, t: f64) -> f64 {
+        self.base_and_rate(k, t).1
+    }
+
+    /// [`base`](Self::base) and [`base_rate`](Self::base_rate) together, Pa and Pa/s:
+    /// the simulators need both at every step, and the sinusoid's sine and cosine then
+    /// come from one call.
+    pub fn base_and_rate(&self, k: usize, t: f64) -> (f64, f64) {
         let p = self.paths.max(1) as f64;
         let u = (t / self.period).rem_euclid(1.0);
         match self.kind {
             WaveKind::Sinusoidal => {
                 let arg = self.c() * TAU * u + TAU * (k as f64 - 1.0) / p;
-                0.5 * self.amplitude * arg.cos() * self.c() * TAU / self.period
+                let (sin, cos) = arg.sin_cos();
+                (0.5 * self.amplitude * (1.0 + sin), 0.5 * self.amplitude * cos * self.c() * TAU / self.period)
             }
             _ => {
+                // Sample index as a real number, shifted so that path k starts at 0.
                 let x = u * p - self.phase.sign() * (k as f64 - 1.0);
-                // The ramp from sample q0 to q0 + 1 that ends at or after x.
-                let q0 = (x - 1e-9).ceil() - 1.0;
                 let level = |q: f64| if (q.rem_euclid(p)) < (p / 2.0).floor() { 1.0 } else { 0.0 };
-                self.amplitude * (level(q0 + 1.0) - level(q0)) * p / self.period
+                let q0 = x.floor();
+                let frac = x - q0;
+                let base = self.amplitude * (level(q0) * (1.0 - frac) + level(q0 + 1.0) * frac);
+                // The rate's ramp: from sample q1 to q1 + 1, the one that ends at or after x.
+                let q1 = (x - 1e-9).ceil() - 1.0;
+                (base, self.amplitude * (level(q1 + 1.0) - level(q1)) * p / self.period)
             }
         }
     }
