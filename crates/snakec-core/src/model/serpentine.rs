@@ -600,13 +600,19 @@ unsafe fn sines_and_cosines_avx(th: &[f64], st: &mut [f64], ct: &mut [f64]) {
 
 #[inline(always)]
 fn sines_and_cosines_in<V: Vector>(th: &[f64], st: &mut [f64], ct: &mut [f64]) {
-    let n = th.len();
-    for base in (0..n).step_by(LANES) {
-        let (s, c) = sin_cos(V::load(th, base));
-        let (s, c) = (s.lanes(), c.lanes());
-        let k = LANES.min(n - base);
-        st[base..base + k].copy_from_slice(&s[..k]);
-        ct[base..base + k].copy_from_slice(&c[..k]);
+    let n = th.len().min(st.len()).min(ct.len());
+    // Whole groups are stored as arrays (a copy of a run-time length would be a
+    // library call for every group); only the last, partial one is copied.
+    let whole = n - n % LANES;
+    let (st_w, ct_w) = (st[..whole].as_chunks_mut::<LANES>().0, ct[..whole].as_chunks_mut::<LANES>().0);
+    for (i, (s_out, c_out)) in st_w.iter_mut().zip(ct_w.iter_mut()).enumerate() {
+        let (s, c) = sin_cos(V::load(th, i * LANES));
+        (*s_out, *c_out) = (s.lanes(), c.lanes());
+    }
+    if whole < n {
+        let (s, c) = sin_cos(V::load(th, whole));
+        st[whole..n].copy_from_slice(&s.lanes()[..n - whole]);
+        ct[whole..n].copy_from_slice(&c.lanes()[..n - whole]);
     }
 }
 
